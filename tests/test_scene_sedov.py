@@ -80,6 +80,7 @@ def test_ssph_2d_shock_radius_within_3_percent():
     assert errors["shock_radius_exact"] == pytest.approx(1.15379 * 0.1 ** 0.5, rel=1e-5)
     assert 0.65 < errors["peak_density_ratio"] < 1.05            # measured 0.781
     assert errors["l1_density"] < 0.46                           # measured 0.412
+    assert errors["escaped_fraction"] < 0.004                    # measured 0.0010 (4 particles)
     # the shock radius time series follows R ~ t^(1/2): the last half of it within 5%
     t = np.array(buffer.times[5:])
     radius = np.array(buffer.measures["shock_radius"][5:])
@@ -123,6 +124,21 @@ def test_zsph_small_alpha_completes_with_the_energy_limiter():
     assert status == "completed"
     assert -0.09 < errors["shock_radius_error"] < -0.03        # measured -7.4%
     assert errors["l1_density"] > 1.0                          # measured 1.16 .. 1.21: the front's spikes
+    assert 0.02 < errors["escaped_fraction"] < 0.06            # measured 0.039 (40 of 1024)
+
+
+def test_small_alpha_helps_the_strong_shock():
+    """FORMULATION.md, Shocks: "small alpha helps strong shocks, because p varies over orders of
+    magnitude while p^alpha does not".  disph (alpha = 1) lets the hot gas run through the cold
+    gas: at 32^2 21% of the box escaped ahead of 1.1 R (64^2: 21%, also with p0 = 1e-5 .. 1e-3,
+    where its peak-based radius happens to land within 2%); zsph alpha 0.1 3.9%
+    (test above), ssph 0.8%."""
+    disph = sedov("scheme=disph", "scene.n_per_side=32")
+    ssph = sedov("scheme=ssph", "scene.n_per_side=32")
+    assert disph[2] == "completed" and ssph[2] == "completed"
+    assert disph[4]["escaped_fraction"] == pytest.approx(0.207, abs=0.03)
+    assert ssph[4]["escaped_fraction"] < 0.015                  # measured 0.0078 (8 particles)
+    assert disph[4]["escaped_fraction"] > 10 * ssph[4]["escaped_fraction"]
 
 
 @pytest.mark.slow
@@ -133,3 +149,13 @@ def test_zsph_64_with_the_energy_limiter():
     limited = sedov("scheme=zsph", "scheme.alpha=0.1", "run.u_floor_factor=0.5")
     assert limited[2] == "completed"
     assert -0.045 < limited[4]["shock_radius_error"] < -0.02     # measured -3.5%
+
+
+def test_vsph_volumes_fail_in_the_blast():
+    """vsph (Wendland C2 eta 1.3, adaptive h; M4's 2D kernel matrix is indefinite) at 32^2: the
+    solved volumes go negative as the centre empties (evolve and cg alike: V <= 0 at step 30,
+    t = 0.0145, min V / mean V -0.04 and -0.02), recorded as the run's failure."""
+    status, info = sedov("scheme=vsph", "solver=evolve", "kernel=wendland_c2", "kernel.eta=1.3",
+                         "scheme.adaptive_h=true", "scene.n_per_side=32")[2:4]
+    assert status.startswith("failed: V <= 0")
+    assert 0.01 < info["failed_time"] < 0.02                    # measured 0.0145

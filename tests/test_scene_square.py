@@ -21,6 +21,11 @@ equal-mass lattices the brief asked for, the spacing jump at the square's edge i
 error of the kernel sums (disph's initial blip 0.15, as in the 1D contact scene) and the
 density-independent schemes, which have no surface tension to resist it, lose more of the square
 than ssph by t = 2: the expected order (disph >= 95% > ssph) holds only for equal_spacing.
+More neighbours shrink the initial blip (Wendland C4 eta 2.0: 0.058) but not the loss: disph keeps
+0.707 (M4 eta 1.5) and 0.617 (C4 eta 2.0) of the square at t = 2 (ssph 0.922, 0.922): the
+dilute particles keep their volume V = U / y wherever they go, so once the start-up error moves
+them, dense particles close around each dilute one in rings (pressure equilibrium at every mixing
+ratio; density map of the C4 run) and the square dissolves into the outer gas.
 """
 import numpy as np
 import pytest
@@ -96,3 +101,5 @@ def test_square_at_t2():
     assert em_ssph["fraction_inside"] == pytest.approx(0.938, abs=0.02)
     assert em_disph["fraction_inside"] == pytest.approx(0.772, abs=0.04)
     assert em_disph["fraction_inside"] < em_ssph["fraction_inside"]
+    wide = square("scheme=disph", "kernel=wendland_c4", "kernel.eta=2.0")[4]   # 82 neighbours
+    assert wide["fraction_inside"] == pytest.approx(0.617, abs=0.04)   # worse than M4 eta 1.2

@@ -17,11 +17,17 @@ spacing, out to the inscribed radius 1/2; the median, since single particles at 
                       its two neighbours); shock_radius_error = shock_radius / R(t) - 1
   peak_density_ratio  the profile's maximum over the strong-shock value (gamma+1)/(gamma-1) rho0
   l1_density          mean over particles with r < 1.2 R(t) of |rho_i - rho_exact(r_i)|
+  escaped_fraction    fraction of all particles outside 1.1 R(t) moving faster than a tenth of
+                      the post-shock speed 2 U / (gamma + 1): none in the similarity solution (the
+                      gas ahead of the shock is at rest), so it counts particles that ran ahead of
+                      the blast through the cold gas; unlike the radius it does not depend on
+                      where a broken front's profile happens to peak
 shock_radius and the peak density are also time series (MEASURES).
 
 Measured (tests/test_scene_sedov.py, 2D, 64^2, t = 0.1): ssph's peak sits 1.2% inside R(t); disph
-scatters cold particles through the ambient gas (V = U / q of a cold particle next to the hot
-centre goes to ~0) so its peak-based radius is meaningless; zsph with alpha 0.1 and
+lets the hot gas run through the cold gas (V = U / q of a cold particle next to the hot centre
+goes to ~0, so hot and cold particles hardly repel): 21% of the box escaped, up to 1.9 R, a
+square blast along the lattice's diagonals, and its peak-based radius is meaningless; zsph with alpha 0.1 and
 run.u_floor_factor=0.5 completes, 3.5% inside R (32^2: 7.4%; ssph 5.3%); alpha 0.5 fails
 (tests/test_scene_sedov.py).
 """
@@ -174,12 +180,17 @@ class Sedov(Scene):
         sel = r < 1.2 * R
         exact = self.exact(r[sel], t)
         rho_jump = (self.gamma + 1.0) / (self.gamma - 1.0) * self.cfg.rho0
+        # the similarity solution's post-shock speed 2 U / (gamma + 1), U = dR/dt = 2 R / ((j + 2) t)
+        v_post = 4.0 * R / ((self.dim + 2.0) * t * (self.gamma + 1.0)) if t > 0 else np.inf
+        speed = np.sqrt((fields["velocity"] ** 2).sum(axis=1))
+        escaped = (r > 1.1 * R) & (speed > 0.1 * v_post)
         return {
             "shock_radius": r_peak,
             "shock_radius_exact": R,
             "shock_radius_error": r_peak / R - 1.0,
             "peak_density_ratio": rho_peak / rho_jump,
             "l1_density": float(np.mean(np.abs(fields["density"][sel] - exact["density"]))),
+            "escaped_fraction": float(escaped.mean()),
         }
 
     def plot(self, ds, path):
