@@ -6,10 +6,12 @@ solve to tolerance) are left out of the tests that demand convergence.
 Measured (Wendland C2, eta = 1.2, tol 1e-8, start V = 1 / sum_j W_ij; iterations):
 
     problem                      cg  jacobi  sor  redblack  multigrid  multiplicative
-    1D periodic, 200, jitter .2  19      74   17        14          5              94
+    1D periodic, 200, jitter .2  19      43   17        14          5              94
     2D periodic, 40^2, jitter .2 33     127   32        30          8             278
-    1D 4:1 jump, 250, symmetric  16      48   19        19          4              48
-    2D periodic, 100^2, jit .2   34     139   35        30          9             358
+    1D 4:1 jump, 250, symmetric  16      35   19        19          4              48
+    2D periodic, 100^2, jit .2   34     142   35        30          9             358
+
+(jacobi with omega = auto, sphflow/volume/jacobi.py; the old fixed 0.6 took 74 / 127 / 48 / 139.)
 
 multigrid = pyamg smoothed aggregation as CG preconditioner (V-cycles); as a stand-alone solver
 it takes 15.  Solvers agree on V to <= 1.4e-7 of mean V (14 tol): the error of V is about
@@ -134,22 +136,65 @@ def test_warm_start_from_the_solution_costs_nothing(name):
 
 def test_cg_needs_far_fewer_iterations_than_damped_jacobi():
     # 100 x 100 perturbed periodic lattice, Wendland C2, eta = 1.2, start 1 / sum W, tol 1e-8.
-    # Measured: cg 34, jacobi (omega 0.6) 139, ratio 0.245; sor 35, redblack 30,
+    # Measured: cg 34, jacobi (omega auto = 0.61) 142, ratio 0.239; sor 35, redblack 30,
     # multigrid 9 (pyamg SA-preconditioned CG), multiplicative 358.  The brief expected
-    # "fewer than a fifth"; the measured ratio is 1/4.1 (CG ~ sqrt(cond) vs Jacobi ~ cond,
-    # cond(D^-1 A) ~ 18), so this asserts the measured ratio with a margin: < 0.3.
+    # "fewer than a fifth"; at this eta the ratio is ~1/sqrt(cond) (CG ~ sqrt(cond) vs Jacobi ~
+    # cond, cond(D^-1 A) ~ 19), so this asserts the measured ratio with a margin: < 0.27
+    # (test_cg_over_jacobi_across_eta: under a fifth from eta 1.5 on).
     P = lattice(100, 2, 0.2)
     v0 = shepard_volumes(P)
     cg = make("cg").solve(P, v0)
     jacobi = make("jacobi").solve(P, v0)
     assert cg.converged and jacobi.converged
-    assert cg.iterations < 0.3 * jacobi.iterations
-    assert 25 <= cg.iterations <= 45 and 110 <= jacobi.iterations <= 170
+    assert cg.iterations < 0.27 * jacobi.iterations
+    assert 25 <= cg.iterations <= 45 and 125 <= jacobi.iterations <= 160
+
+
+@pytest.mark.parametrize("eta, cg_iters, jacobi_iters", [
+    (1.2, 34, 142), (1.3, 41, 199), (1.5, 55, 351), (2.0, 104, 1288)])
+def test_cg_over_jacobi_across_eta(eta, cg_iters, jacobi_iters):
+    """The CG / damped-Jacobi iteration ratio on the 2D 100^2 perturbed lattice (Wendland C2)
+    falls as 1/sqrt(cond): 0.239 / 0.206 / 0.157 / 0.081 at eta 1.2 / 1.3 / 1.5 / 2.0 (cond 19,
+    27, 49, 214), so "under a fifth" holds from eta 1.5 on (Dehnen & Aly's C2 choice)."""
+    P = lattice(100, 2, 0.2, eta=eta)
+    v0 = shepard_volumes(P)
+    cg, jacobi = make("cg").solve(P, v0), make("jacobi").solve(P, v0)
+    assert cg.converged and jacobi.converged
+    assert cg.iterations == pytest.approx(cg_iters, abs=3)
+    assert jacobi.iterations == pytest.approx(jacobi_iters, rel=0.05)
+    if eta >= 1.5:
+        assert cg.iterations < 0.2 * jacobi.iterations
+
+
+@pytest.mark.parametrize("dim, nside, eta", [(1, 200, 1.2), (2, 40, 1.5), (3, 12, 1.2), (1, 200, 2.0)])
+def test_spectral_bound_is_a_tight_upper_bound(dim, nside, eta):
+    """jacobi's omega = auto rests on g >= lambda_max(D^-1 A); measured 1.02-1.05 lambda_max."""
+    from sphflow.volume._base import sweep_setup
+    from sphflow.volume.jacobi import spectral_bound
+    P = lattice(nside, dim, 0.2, eta=eta)
+    ip, ix, data, _, _, dinv, _ = sweep_setup(P, shepard_volumes(P), "Jacobi", TOL)
+    d = P.A.diagonal()
+    lam = np.linalg.eigvalsh((P.A.toarray() / np.sqrt(d)[:, None]) / np.sqrt(d)[None, :])[-1]
+    g = spectral_bound(ip, ix, data, dinv, 5)
+    assert lam <= g <= 1.07 * lam
+    assert spectral_bound(ip, ix, data, dinv, 0) >= g          # Gershgorin's row sums: looser
+
+
+@pytest.mark.parametrize("dim, nside, eta, iters", [(2, 100, 1.5, 351), (3, 22, 1.2, 262)])
+def test_auto_omega_converges_where_the_old_fixed_one_diverged(dim, nside, eta, iters):
+    """omega 0.6 diverges once lambda_max(D^-1 A) > 3.3 (2D eta 1.5: 4.1; 3D eta 1.2: 4.3); auto
+    converges within 1.2x of the best fixed omega of a scan (304 @ 0.46, 225 @ 0.44)."""
+    P = lattice(nside, dim, 0.2, eta=eta)
+    v0 = shepard_volumes(P)
+    fixed = make("jacobi", omega=0.6).solve(P, v0)
+    assert not fixed.converged and fixed.reason.startswith("diverged")
+    auto = make("jacobi").solve(P, v0)
+    assert auto.converged and auto.iterations == pytest.approx(iters, rel=0.05)
 
 
 def test_ssor_preconditioned_cg_needs_under_a_fifth_of_damped_jacobi():
     # the same problem; CG with the symmetric Gauss-Seidel preconditioner (solver.preconditioner
-    # =ssor): measured 13 iterations (omega 1.0; 14 at 1.2, 21 at 1.6) against jacobi's 139.
+    # =ssor): measured 13 iterations (omega 1.0; 14 at 1.2, 21 at 1.6) against jacobi's 142 (auto omega).
     P = lattice(100, 2, 0.2)
     v0 = shepard_volumes(P)
     ssor = make("cg", preconditioner="ssor").solve(P, v0)
@@ -250,7 +295,8 @@ def test_undamped_jacobi_diverges_and_says_so():
     P = lattice(20, 2, 0.2)            # Wendland C2, eta 1.2: lambda_max(D^-1 A) = 2.73 > 2
     result = make("jacobi", omega=1.0).solve(P, shepard_volumes(P))
     assert not result.converged and result.reason.startswith("diverged")   # after 20 sweeps
-    assert make("jacobi").solve(P, shepard_volumes(P)).converged           # omega 0.6 does
+    assert make("jacobi", omega=0.6).solve(P, shepard_volumes(P)).converged   # omega 0.6 does
+    assert make("jacobi").solve(P, shepard_volumes(P)).converged                # so does auto
 
 
 # ---------------------------------------------------------------------------------------------
@@ -371,7 +417,7 @@ def test_bad_common_fields_raise(name):
 
 
 @pytest.mark.parametrize("name, fields", [
-    ("sor", {"omega": 2.5}), ("sor", {"omega": 0.0}), ("jacobi", {"omega": -0.1}),
+    ("sor", {"omega": 2.5}), ("sor", {"omega": 0.0}), ("jacobi", {"omega": -0.1}), ("jacobi", {"omega": "fast"}),
     ("redblack", {"omega": 2.0}), ("cg", {"preconditioner": "ilu"}), ("cg", {"ssor_omega": 2.0}),
     ("multigrid", {"mode": "smoother"}), ("multigrid", {"method": "geometric"})])
 def test_bad_solver_fields_raise(name, fields):

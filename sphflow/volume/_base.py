@@ -90,7 +90,10 @@ def check_common(cfg):
 
 
 def check_omega(cfg):
-    omega = float(cfg.omega)
+    try:
+        omega = float(cfg.omega)
+    except (TypeError, ValueError):
+        omega = float("nan")
     if not (0.0 < omega < 2.0):
         raise ConfigError(
             f"volume solver '{cfg.name}': relaxation factor omega must lie in (0, 2), got {cfg.omega}"

@@ -1,17 +1,30 @@
 """Damped Jacobi iteration for A V = b:  V <- V + omega D^-1 (b - A V),  D = diag(A).
 
-Why damped (default omega = 0.6): undamped Jacobi diverges once lambda_max(D^-1 A) > 2.
-On a lattice lambda_max(D^-1 A) = 1 / (V W(0)) (the k = 0 mode, sum_j V_j W_ij = 1):
-measured 1.62 in 1D and 2.63 in 2D for Wendland C2 at eta = 1.2 (1.86 at eta = 1.0), and
-2.20, 3.17, 4.97 for M4 in 2D at eta = 1.0, 1.2, 1.5 (FORMULATION.md: > 2 for Wendland C2
-in 2D at eta >= 1.2 and for M4 at every eta).  Damped Jacobi converges for a positive
-definite A iff omega < 2 / lambda_max(D^-1 A): 0.6 covers 1D, and 2D up to eta ~ 1.3 with
-Wendland C2 (2.73 on the perturbed 2D test lattice); 2D eta = 1.5 (lambda_max 4.06) and 3D
-eta = 1.2 (4.21) need omega < 0.47.  A diverging run is stopped and reported
-("diverged"), never hidden.  The slowest modes are the particle-scale zig-zag modes (the
-smallest eigenvalues), so the iteration count is ~ cond(A) and flat in N.
+Why damped: undamped Jacobi diverges once lambda_max(D^-1 A) > 2.  On a lattice
+lambda_max(D^-1 A) = 1 / (V W(0)) (the k = 0 mode, sum_j V_j W_ij = 1): measured 1.62 in 1D
+and 2.63 in 2D for Wendland C2 at eta = 1.2 (1.86 at eta = 1.0), and 2.20, 3.17, 4.97 for M4 in
+2D at eta = 1.0, 1.2, 1.5 (FORMULATION.md: > 2 for Wendland C2 in 2D at eta >= 1.2 and for M4
+at every eta).  Damped Jacobi converges for a positive definite A iff
+omega < 2 / lambda_max(D^-1 A), and is fastest at 2 / (lambda_min + lambda_max).
+
+`omega: auto` (the default) takes omega = 1.7 / g, g an upper bound of lambda_max(D^-1 A)
+computed from the matrix at every solve (`spectral_bound`: Collatz-Wielandt's bound after five
+power steps, within 2-5% of lambda_max; Gershgorin's row sums, its first step, were 7-19% above).
+The top mode then shrinks by at least 0.7 per iteration, and the slow modes (the smallest
+eigenvalues, the particle-scale zig-zags) get close to the best omega: the factor 1.7 is the best
+compromise of 1.5-1.9 over 1D/2D/3D lattices, a 4:1 jump and eta 1.2-2.0.  Measured iterations
+(tol 1e-8, Shepard start), auto against the best fixed omega of a scan (and the old default 0.6):
+    1D 200 jitter .2 eta 1.2      43   43 @ 0.96   (0.6: 74)
+    1D 4:1 jump                   35   28 @ 0.94   (48)
+    1D eta 2.0                   319  273 @ 0.72
+    2D 40^2 / 100^2 eta 1.2  127/142  111/124 @ 0.68   (127/139)
+    2D 100^2 eta 1.5             351  304 @ 0.46   (0.6 diverges: lambda_max 4.1)
+    3D 22^3 eta 1.2              262  225 @ 0.44   (0.6 diverges: lambda_max 4.3)
+A diverging run is stopped and reported ("diverged"), never hidden.  The iteration count is
+~ cond(A) and flat in N.
 """
 from dataclasses import dataclass
+from typing import Union
 
 import numpy as np
 from numba import njit, prange
@@ -25,7 +38,7 @@ from ._base import (DIVERGENCE, SolverConfig, VolumeSolver, check_omega, finish,
 class JacobiConfig(SolverConfig):
     name: str = "jacobi"
     max_iter: int = 2000
-    omega: float = 0.6
+    omega: Union[float, str] = "auto"     # a number in (0, 2), or auto: 1.7 / bound of lambda_max
 
 
 @njit(parallel=True, cache=True)
@@ -51,13 +64,45 @@ def jacobi_kernel(indptr, indices, data, dinv, b, v, omega, max_iter, tol, diver
         it += 1
 
 
+AUTO_SAFETY = 1.7    # omega = AUTO_SAFETY / g: the top mode's factor |1 - omega lambda_max| <= 0.7
+AUTO_POWER_STEPS = 5  # power steps tightening the bound (each costs one pass over A)
+
+
+@njit(cache=True)
+def spectral_bound(indptr, indices, data, dinv, steps):
+    """An upper bound g >= lambda_max(D^-1 A) for a nonnegative A: Collatz-Wielandt's
+    max_i (B x)_i / x_i, B = D^-1 A, for x = 1 (Gershgorin's row-sum bound) and after each of
+    `steps` power steps x <- B x, taking the smallest (each one bounds the Perron root)."""
+    n = dinv.size
+    x = np.ones(n)
+    y = np.empty(n)
+    best = np.inf
+    for _ in range(steps + 1):
+        g = 0.0
+        for i in range(n):
+            y[i] = dinv[i] * row_dot(indptr, indices, data, x, i)
+            g = max(g, y[i] / x[i])
+        best = min(best, g)
+        scale = 1.0 / y.max()      # keep x of order 1
+        for i in range(n):
+            x[i] = y[i] * scale
+    return best
+
+
 @SOLVERS.register("jacobi", JacobiConfig)
 class Jacobi(VolumeSolver):
     """Damped Jacobi (see the module docstring for the choice of omega)."""
 
     def __init__(self, cfg):
         super().__init__(cfg)
-        check_omega(cfg)
+        if cfg.omega != "auto":
+            check_omega(cfg)
+
+    def omega(self, indptr, indices, data, dinv):
+        """The configured omega, or 1.7 / an upper bound of lambda_max(D^-1 A) for auto."""
+        if self.cfg.omega == "auto":
+            return AUTO_SAFETY / float(spectral_bound(indptr, indices, data, dinv, AUTO_POWER_STEPS))
+        return float(self.cfg.omega)
 
     def solve(self, problem, v0):
         cfg = self.cfg
@@ -65,6 +110,6 @@ class Jacobi(VolumeSolver):
         if failure is not None:
             return failure
         history = np.empty(int(cfg.max_iter) + 1)
-        it, status = jacobi_kernel(indptr, indices, data, dinv, b, v, float(cfg.omega),
+        it, status = jacobi_kernel(indptr, indices, data, dinv, b, v, self.omega(indptr, indices, data, dinv),
                                    int(cfg.max_iter), float(cfg.tol), DIVERGENCE, history)
         return finish(v, it, status, history[:it + 1], problem, cfg.tol)
