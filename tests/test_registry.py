@@ -52,3 +52,24 @@ def test_every_kernel_runs_sod(name):
     setup = build(compose(["+experiment=sod", f"kernel={name}", "scene.n_left=100", "run.t_end=0.02"]))
     setup.hydro.start()
     assert np.isfinite(setup.hydro.p.acc).all()
+
+
+@pytest.mark.parametrize("scene", SCENES.names())
+def test_every_scene_writes_its_picture_and_error_measures(scene, tmp_path):
+    """Three steps of each experiment through run_experiment: the picture beside run.nc, and
+    the scene's error measures of the last snapshot stored as the dataset's attributes."""
+    import xarray as xr
+
+    from sphflow.run import run_experiment
+
+    cfg = compose([f"+experiment={scene}", "run.max_steps=3", "run.threads=1"])
+    out = run_experiment(cfg, str(tmp_path))
+    assert os.path.basename(out["picture"]) == build(cfg).scene.picture
+    assert os.path.getsize(out["picture"]) > 10_000
+    with xr.open_dataset(out["dataset"]) as ds:
+        fields = {name: ds[name].isel(time=-1).values for name in ds.data_vars
+                  if ds[name].dims[:2] == ("time", "particle")}
+        errors = build(cfg).scene.errors(fields, float(ds.time[-1]))
+        assert errors, f"scene {scene} has no error measures"
+        for name, value in errors.items():
+            assert ds.attrs[name] == pytest.approx(value, nan_ok=True), name

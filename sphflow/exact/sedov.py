@@ -61,8 +61,13 @@ class SedovSolution:
         return self.xi0 * (energy * np.asarray(t, dtype=float) ** 2 / rho0) ** (1.0 / (self.j + 2.0))
 
     def profile(self, r, t, energy=1.0, rho0=1.0, p0=0.0):
-        """rho, v (radial), p and u at radii r and time t > 0; the cold gas (rho0, 0, p0) outside R."""
+        """rho, v (radial), p and u at radii r and time t; the cold gas (rho0, 0, p0) outside R
+        (at t = 0 everywhere but the point r = 0, where the energy sits)."""
         r = np.abs(np.asarray(r, dtype=float))
+        if not t > 0:
+            cold = np.ones_like(r)
+            return {"density": rho0 * cold, "velocity": 0.0 * cold, "pressure": p0 * cold,
+                    "internal_energy": p0 / ((self.gamma - 1.0) * rho0) * cold}
         R = float(self.radius(t, energy, rho0))
         U = self.alpha * R / t
         lam = r / R

@@ -126,7 +126,7 @@ class Noh(Scene):
             "post_shock_density_error": post_rho / RHO_POST - 1.0,
             "central_density_ratio": float(rho[centre].mean()) / RHO_POST if centre.any() else float("nan"),
             "shock_radius": radius,
-            "shock_radius_error": radius / rs - 1.0,
+            "shock_radius_error": radius / rs - 1.0 if rs > 0 else float("nan"),   # t = 0: no shock yet
             "l1_density": float(np.mean(np.abs(rho[valid] - self.exact(r[valid], t)["density"]))),
             "valid_radius": self.valid_radius(t),
         }

@@ -187,9 +187,10 @@ class Sedov(Scene):
         return {
             "shock_radius": r_peak,
             "shock_radius_exact": R,
-            "shock_radius_error": r_peak / R - 1.0,
+            "shock_radius_error": r_peak / R - 1.0 if R > 0 else float("nan"),   # t = 0: no shock yet
             "peak_density_ratio": rho_peak / rho_jump,
-            "l1_density": float(np.mean(np.abs(fields["density"][sel] - exact["density"]))),
+            "l1_density": (float(np.mean(np.abs(fields["density"][sel] - exact["density"])))
+                           if sel.any() else float("nan")),
             "escaped_fraction": float(escaped.mean()),
         }
 
