@@ -15,6 +15,8 @@ vsph (Wendland C2 eta 1.3, cg; with M4 its volumes go negative): equal_spacing t
 1.000 / 1.4e-12 / 0.0105; t = 2: 1.000 / 0.050 / 0.091 (round-off grows from t ~ 1.4 on);
 equal_mass: "failed: V <= 0" at t = 0.66 (0.941 inside at t = 0.6).
 
+The default lattice is equal_spacing, SWIFT's own set-up (SquareTest_2D/run.sh builds 128^2 particles
+on one lattice with masses 4:1; REFERENCES.md: SWIFT pressure-energy keeps 99.2% at t = 4).
 With one lattice and masses in proportion to density, disph and zsph keep the square exactly
 (the pressure is uniform to the lattice sum's 2.4e-4) and ssph rounds its corners off.  With the
 equal-mass lattices the brief asked for, the spacing jump at the square's edge is a sampling
@@ -44,6 +46,7 @@ def square(*overrides):
 
 
 def test_lattices():
+    assert compose(["+experiment=square"]).scene.lattice == "equal_spacing"    # SWIFT's set-up
     for lattice, n, masses in (("equal_mass", 1792, 1), ("equal_spacing", 4096, 2)):
         setup = build(compose(["+experiment=square", f"scene.lattice={lattice}"]))
         ics = setup.scene.initial_conditions()
@@ -77,8 +80,8 @@ def test_density_independent_schemes_keep_the_square():
 
 def test_equal_mass_lattices_at_half_time():
     """The equal-mass set-up at t = 0.5 (1792 particles): all three schemes lose some corners."""
-    ssph = square("scheme=ssph", "run.t_end=0.5")[4]
-    disph = square("scheme=disph", "run.t_end=0.5")[4]
+    ssph = square("scheme=ssph", "scene.lattice=equal_mass", "run.t_end=0.5")[4]
+    disph = square("scheme=disph", "scene.lattice=equal_mass", "run.t_end=0.5")[4]
     assert 0.90 < ssph["fraction_inside"] < 0.96                 # measured 0.930
     assert 0.90 < disph["fraction_inside"] < 0.96                # measured 0.934
     assert disph["max_mach"] > 2 * ssph["max_mach"]              # measured 0.36 vs 0.13
@@ -94,12 +97,24 @@ def test_square_at_t2():
     es_vsph = square(*VSPH, "scene.lattice=equal_spacing")
     assert es_vsph[2] == "completed" and es_vsph[4]["fraction_inside"] >= 0.95   # measured 1.000
     assert es_vsph[4]["max_mach"] > 0.01                                         # measured 0.050
-    em_vsph = square(*VSPH)
+    em_vsph = square(*VSPH, "scene.lattice=equal_mass")
     assert em_vsph[2].startswith("failed: V <= 0") and em_vsph[3]["failed_time"] < 1.0   # t = 0.66
-    em_ssph = square("scheme=ssph")[4]
-    em_disph = square("scheme=disph")[4]
+    em_ssph = square("scheme=ssph", "scene.lattice=equal_mass")[4]
+    em_disph = square("scheme=disph", "scene.lattice=equal_mass")[4]
     assert em_ssph["fraction_inside"] == pytest.approx(0.938, abs=0.02)
     assert em_disph["fraction_inside"] == pytest.approx(0.772, abs=0.04)
     assert em_disph["fraction_inside"] < em_ssph["fraction_inside"]
-    wide = square("scheme=disph", "kernel=wendland_c4", "kernel.eta=2.0")[4]   # 82 neighbours
+    wide = square("scheme=disph", "scene.lattice=equal_mass", "kernel=wendland_c4",
+                  "kernel.eta=2.0")[4]   # 82 neighbours
     assert wide["fraction_inside"] == pytest.approx(0.617, abs=0.04)   # worse than M4 eta 1.2
+
+
+@pytest.mark.slow
+def test_swifts_square_setup():
+    """SWIFT's SquareTest_2D as its run.sh runs it: 128^2 particles on one lattice, t = 4 (~90 s).
+    REFERENCES.md: SWIFT pressure-energy keeps 99.2% inside; disph here keeps all of them
+    (measured 1.000, max Mach 2.5e-13, pressure blip 2.4e-4: the lattice sum's error)."""
+    status, info, errors = square("scheme=disph", "scene.n_per_side=64", "run.t_end=4")[2:]
+    assert status == "completed"
+    assert errors["fraction_inside"] >= 0.992
+    assert errors["max_mach"] < 1e-10 and errors["pressure_blip"] < 1e-3

@@ -5,12 +5,15 @@ pressure p0 = 2.5 everywhere (gamma = 5/3 in the experiment file); at rest, or a
 v = (`v_advect`, 0).  The exact solution is the initial state translated by v t.
 
 Particles (`lattice`):
-  equal_mass     (default) equal masses on two square lattices, `n_per_side` x `n_per_side` points
+  equal_spacing  (default) one lattice of (2 n_per_side)^2 points (spacing d / 2 everywhere, 4096
+                 for 32), masses proportional to density (4:1): SWIFT's own square test
+                 (examples/HydroTests/SquareTest_2D: run.sh uses makeICDifferentMasses.py, 128^2,
+                 i.e. n_per_side = 64 here), since a kernel sum samples every volume alike on it.
+  equal_mass     equal masses on two square lattices, `n_per_side` x `n_per_side` points
                  of spacing d = 1 / n_per_side outside the square (those inside it removed) and
                  spacing d / 2 inside it (n_per_side^2 points): n_per_side = 32 gives 768 + 1024 =
-                 1792 particles, the dense lattice having the spacing of a 64^2 lattice over the box.
-  equal_spacing  one lattice of (2 n_per_side)^2 points (spacing d / 2 everywhere, 4096 for 32),
-                 masses proportional to density (4:1).
+                 1792 particles, the dense lattice having the spacing of a 64^2 lattice over the box
+                 (SWIFT's makeIC.py, "for comparison to previous methods").
 The square's edges fall between lattice rows (n_per_side must be a multiple of 4).
 Measured (M4, eta 1.2, t = 2, n_per_side 32): with equal_spacing disph and zsph keep the state
 exactly (fraction_inside 1, pressure_blip 0) and ssph rounds the corners; with equal_mass the
@@ -53,7 +56,7 @@ class SquareConfig:
     rho_out: float = 1.0
     p0: float = 2.5
     v_advect: float = 0.0      # uniform velocity along x
-    lattice: str = "equal_mass"   # equal_mass | equal_spacing
+    lattice: str = "equal_spacing"   # equal_spacing | equal_mass
     t_end: float = 2.0
 
 
