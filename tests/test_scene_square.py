@@ -19,15 +19,17 @@ The default lattice is equal_spacing, SWIFT's own set-up (SquareTest_2D/run.sh b
 on one lattice with masses 4:1; REFERENCES.md: SWIFT pressure-energy keeps 99.2% at t = 4).
 With one lattice and masses in proportion to density, disph and zsph keep the square exactly
 (the pressure is uniform to the lattice sum's 2.4e-4) and ssph rounds its corners off.  With the
-equal-mass lattices the brief asked for, the spacing jump at the square's edge is a sampling
-error of the kernel sums (disph's initial blip 0.15, as in the 1D contact scene) and the
-density-independent schemes, which have no surface tension to resist it, lose more of the square
-than ssph by t = 2: the expected order (disph >= 95% > ssph) holds only for equal_spacing.
+equal-mass lattices (SWIFT's makeIC.py, "for comparison to previous methods") the spacing jump at
+the square's edge is a sampling error of the kernel sums (disph's initial blip 0.15, as in the 1D
+contact scene) and the density-independent schemes, which have no surface tension to resist it,
+lose more of the square than ssph by t = 2: the order disph >= 95% > ssph holds on equal_spacing.
 More neighbours shrink the initial blip (Wendland C4 eta 2.0: 0.058) but not the loss: disph keeps
-0.707 (M4 eta 1.5) and 0.617 (C4 eta 2.0) of the square at t = 2 (ssph 0.922, 0.922): the
-dilute particles keep their volume V = U / y wherever they go, so once the start-up error moves
-them, dense particles close around each dilute one in rings (pressure equilibrium at every mixing
-ratio; density map of the C4 run) and the square dissolves into the outer gas.
+0.707 (M4 eta 1.5) and 0.617 (C4 eta 2.0) of the square at t = 2 (ssph 0.922, 0.922), and 0.869
+at twice the resolution (n_per_side 64): the dilute particles keep their volume V = U / y wherever
+they go, so once the start-up error moves them, dense particles close around each dilute one in
+rings (pressure equilibrium at every mixing ratio; density map of the C4 run) and the square's
+edge dissolves into the outer gas.  h from the mass density (SWIFT's pressure-energy, Hopkins
+2013) instead of h = eta V^(1/d), tried by a script without grad-h terms: 0.902 instead of 0.772.
 """
 import numpy as np
 import pytest
