@@ -14,6 +14,8 @@ from sphflow.run import build
 # deterministic solvers agree bit for bit; CG's prange dot products sum in a thread-dependent
 # order, so its solution moves within the solver tolerance (1e-8; measured up to 1.3e-8 of the
 # largest acceleration after 10 steps): those cases get 1e-6
+# the equal-mass square: its particles move (on one lattice disph stays at rest to 1e-14)
+SQUARE = ["+experiment=square", "scene.lattice=equal_mass"]
 CASES = {
     "sod-ssph": (["+experiment=sod", "scheme=ssph", "scene.n_left=200"], 40, 0.0),
     "sod-disph": (["+experiment=sod", "scheme=disph", "scene.n_left=200"], 40, 0.0),
@@ -22,13 +24,13 @@ CASES = {
                          "solver=evolve", "scene.n_left=200"], 20, 0.0),
     "sod-vsph-cg": (["+experiment=sod", "scheme=vsph", "scheme.adaptive_h=true", "solver=cg",
                      "scene.n_left=200"], 20, 1e-6),
-    "square-disph": (["+experiment=square", "scheme=disph", "scene.n_per_side=16"], 10, 0.0),
-    "square-ssph": (["+experiment=square", "scheme=ssph", "scene.n_per_side=16", "scene.v_advect=1"],
+    "square-disph": (SQUARE + ["scheme=disph", "scene.n_per_side=16"], 10, 0.0),
+    "square-ssph": (SQUARE + ["scheme=ssph", "scene.n_per_side=16", "scene.v_advect=1"],
                     10, 0.0),
-    "square-zsph": (["+experiment=square", "scheme=zsph", "scene.n_per_side=16"], 5, 0.0),
-    "square-vsph-evolve": (["+experiment=square", "scheme=vsph", "solver=evolve",
+    "square-zsph": (SQUARE + ["scheme=zsph", "scene.n_per_side=16"], 5, 0.0),
+    "square-vsph-evolve": (SQUARE + ["scheme=vsph", "solver=evolve",
                             "scene.n_per_side=16"], 10, 0.0),
-    "square-vsph-cg": (["+experiment=square", "scheme=vsph", "solver=cg", "scene.n_per_side=16"],
+    "square-vsph-cg": (SQUARE + ["scheme=vsph", "solver=cg", "scene.n_per_side=16"],
                        10, 1e-6),
 }
 
@@ -125,7 +127,7 @@ def test_kernel_matrix_from_the_pair_list_equals_the_cell_scan(scene, symmetric)
 
 
 @pytest.mark.parametrize("overrides", [
-    ["+experiment=square", "scheme=vsph", "solver=evolve", "scene.n_per_side=16"],
+    SQUARE + ["scheme=vsph", "solver=evolve", "scene.n_per_side=16"],
     ["+experiment=sod", "scheme=vsph", "solver=evolve", "scene.n_left=100"],
     ["+experiment=sedov", "scheme=vsph", "solver=cg", "scene.n_per_side=16", "kernel=wendland_c2"],
     ["+experiment=sedov", "scene.dim=3", "scheme=vsph", "solver=cg", "scene.n_per_side=10", "kernel=wendland_c2"],

@@ -57,7 +57,9 @@ def test_every_kernel_runs_sod(name):
 @pytest.mark.parametrize("scene", SCENES.names())
 def test_every_scene_writes_its_picture_and_error_measures(scene, tmp_path):
     """Three steps of each experiment through run_experiment: the picture beside run.nc, and
-    the scene's error measures of the last snapshot stored as the dataset's attributes."""
+    the scene's error measures of the last snapshot stored as the dataset's attributes.  Three
+    steps end before the first snapshot interval, so the last snapshot is t = 0: this also holds
+    every scene's error measures to work at t = 0 (noh and sedov divided by t there)."""
     import xarray as xr
 
     from sphflow.run import run_experiment

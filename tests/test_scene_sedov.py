@@ -80,7 +80,7 @@ def test_ssph_2d_shock_radius_within_3_percent():
     assert errors["shock_radius_exact"] == pytest.approx(1.15379 * 0.1 ** 0.5, rel=1e-5)
     assert 0.65 < errors["peak_density_ratio"] < 1.05            # measured 0.781
     assert errors["l1_density"] < 0.46                           # measured 0.412
-    assert errors["escaped_fraction"] < 0.004                    # measured 0.0010 (4 particles)
+    assert errors["escaped_fraction"] < 0.004                    # measured 0.0010 (4 of 4096: the diagonal jets)
     # the shock radius time series follows R ~ t^(1/2): the last half of it within 5%
     t = np.array(buffer.times[5:])
     radius = np.array(buffer.measures["shock_radius"][5:])
@@ -115,40 +115,35 @@ def test_shell_median_ignores_a_single_spike():
         radial_profile(r, rho, 0.1, 0.3, "mode")
 
 
-def test_zsph_small_alpha_completes_with_the_energy_limiter():
-    """zsph alpha 0.1 at 32^2 (~5 s) with run.u_floor_factor=0.5: completes, radius -7.4% (eta
-    1.21, cfl 0.29, 1e-7 changes: -7.44 .. -7.47%; eta 1.19: -3.8%), well inside R as ssph's -5.3%
-    at this size; the front's single-particle spikes give an L1 of 1.2 (ssph 0.42)."""
-    setup, buffer, status, info, errors = sedov("scheme=zsph", "scheme.alpha=0.1", "scene.n_per_side=32",
-                                                "run.u_floor_factor=0.5")
-    assert status == "completed"
-    assert -0.09 < errors["shock_radius_error"] < -0.03        # measured -7.4%
-    assert errors["l1_density"] > 1.0                          # measured 1.16 .. 1.21: the front's spikes
-    assert 0.02 < errors["escaped_fraction"] < 0.06            # measured 0.039 (40 of 1024)
-
-
 def test_small_alpha_helps_the_strong_shock():
     """FORMULATION.md, Shocks: "small alpha helps strong shocks, because p varies over orders of
-    magnitude while p^alpha does not".  disph (alpha = 1) lets the hot gas run through the cold
-    gas: at 32^2 21% of the box escaped ahead of 1.1 R (64^2: 21%, also with p0 = 1e-5 .. 1e-3,
-    where its peak-based radius happens to land within 2%); zsph alpha 0.1 3.9%
-    (test above), ssph 0.8%."""
+    magnitude while p^alpha does not".  32^2 (~6 s).  disph (alpha = 1) lets the hot gas run
+    through the cold gas: 19.9% of the box escaped more than a kernel support ahead of R (64^2:
+    21.6%, also with p0 = 1e-4, where its peak-based radius lands within 0.01%); zsph alpha 0.1
+    with run.u_floor_factor=0.5 and ssph: none.  zsph completes, radius -7.4% (eta 1.21, cfl
+    0.29, 1e-7 changes: -7.44 .. -7.47%; eta 1.19: -3.8%), well inside R as ssph's -5.3% at this
+    size; the front's single-particle spikes give zsph an L1 of 1.2 (ssph 0.42)."""
+    zsph = sedov("scheme=zsph", "scheme.alpha=0.1", "scene.n_per_side=32", "run.u_floor_factor=0.5")
     disph = sedov("scheme=disph", "scene.n_per_side=32")
     ssph = sedov("scheme=ssph", "scene.n_per_side=32")
-    assert disph[2] == "completed" and ssph[2] == "completed"
-    assert disph[4]["escaped_fraction"] == pytest.approx(0.207, abs=0.03)
-    assert ssph[4]["escaped_fraction"] < 0.015                  # measured 0.0078 (8 particles)
-    assert disph[4]["escaped_fraction"] > 10 * ssph[4]["escaped_fraction"]
+    assert zsph[2] == disph[2] == ssph[2] == "completed"
+    assert -0.09 < zsph[4]["shock_radius_error"] < -0.03       # measured -7.4%
+    assert zsph[4]["l1_density"] > 1.0                         # measured 1.16 .. 1.21: the front's spikes
+    assert disph[4]["escaped_fraction"] == pytest.approx(0.199, abs=0.03)
+    assert zsph[4]["escaped_fraction"] < 0.005                  # measured 0
+    assert ssph[4]["escaped_fraction"] < 0.005                  # measured 0
 
 
 @pytest.mark.slow
 def test_zsph_64_with_the_energy_limiter():
     """64^2 (~50 s), run.u_floor_factor=0.5: completes, radius -3.5% (eta - 1e-7: -3.2%), so zsph
     misses the 3% bar that ssph meets (-1.2%); without the limiter this run stopped with u <= 0 at
-    step ~244."""
+    step ~244.  At this size 3.9% of the box escaped ahead of the front (32^2: none), between
+    ssph's 0.1% and disph's 21.6%."""
     limited = sedov("scheme=zsph", "scheme.alpha=0.1", "run.u_floor_factor=0.5")
     assert limited[2] == "completed"
     assert -0.045 < limited[4]["shock_radius_error"] < -0.02     # measured -3.5%
+    assert 0.02 < limited[4]["escaped_fraction"] < 0.06          # measured 0.039
 
 
 def test_vsph_volumes_fail_in_the_blast():

@@ -107,7 +107,7 @@ def test_square_at_t2():
     assert em_disph["fraction_inside"] == pytest.approx(0.772, abs=0.04)
     assert em_disph["fraction_inside"] < em_ssph["fraction_inside"]
     wide = square("scheme=disph", "scene.lattice=equal_mass", "kernel=wendland_c4",
-                  "kernel.eta=2.0")[4]   # 82 neighbours
+                  "kernel.eta=2.0")[4]   # median 45 neighbours (M4 eta 1.2: ~18)
     assert wide["fraction_inside"] == pytest.approx(0.617, abs=0.04)   # worse than M4 eta 1.2
 
 
@@ -118,5 +118,5 @@ def test_swifts_square_setup():
     (measured 1.000, max Mach 2.5e-13, pressure blip 2.4e-4: the lattice sum's error)."""
     status, info, errors = square("scheme=disph", "scene.n_per_side=64", "run.t_end=4")[2:]
     assert status == "completed"
-    assert errors["fraction_inside"] >= 0.992
+    assert errors["fraction_inside"] >= 0.999                  # SWIFT 0.992
     assert errors["max_mach"] < 1e-10 and errors["pressure_blip"] < 1e-3

@@ -177,7 +177,23 @@ def test_spectral_bound_is_a_tight_upper_bound(dim, nside, eta):
     lam = np.linalg.eigvalsh((P.A.toarray() / np.sqrt(d)[:, None]) / np.sqrt(d)[None, :])[-1]
     g = spectral_bound(ip, ix, data, dinv, 5)
     assert lam <= g <= 1.07 * lam
-    assert spectral_bound(ip, ix, data, dinv, 0) >= g          # Gershgorin's row sums: looser
+    # no power step: Gershgorin's bound, the largest row sum of D^-1 A (7-23% above lambda_max)
+    rows = np.asarray(abs(P.A).sum(axis=1)).ravel() / d
+    assert spectral_bound(ip, ix, data, dinv, 0) == pytest.approx(rows.max(), rel=1e-12)
+
+
+def test_jacobi_omega_composes_from_the_command_line():
+    """solver.omega takes auto, a float or an int (OmegaConf's Union of the three)."""
+    from sphflow.config import compose
+    from sphflow.run import build
+    base = ["+experiment=sod", "scheme=vsph", "solver=jacobi", "scene.n_left=100"]
+    for value, expected in (("auto", "auto"), ("0.5", 0.5), ("1", 1)):
+        cfg = compose(base + [f"solver.omega={value}"])
+        assert cfg.solver.omega == expected
+        build(cfg)
+    for bad in ("fast", "2.5"):
+        with pytest.raises(ConfigError, match="omega"):
+            build(compose(base + [f"solver.omega={bad}"]))
 
 
 @pytest.mark.parametrize("dim, nside, eta, iters", [(2, 100, 1.5, 351), (3, 22, 1.2, 262)])

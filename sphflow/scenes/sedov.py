@@ -17,17 +17,20 @@ spacing, out to the inscribed radius 1/2; the median, since single particles at 
                       its two neighbours); shock_radius_error = shock_radius / R(t) - 1
   peak_density_ratio  the profile's maximum over the strong-shock value (gamma+1)/(gamma-1) rho0
   l1_density          mean over particles with r < 1.2 R(t) of |rho_i - rho_exact(r_i)|
-  escaped_fraction    fraction of all particles outside 1.1 R(t) moving faster than a tenth of
-                      the post-shock speed 2 U / (gamma + 1): none in the similarity solution (the
-                      gas ahead of the shock is at rest), so it counts particles that ran ahead of
-                      the blast through the cold gas; unlike the radius it does not depend on
-                      where a broken front's profile happens to peak
+  escaped_fraction    fraction of all particles more than a kernel support 2 h (the ambient gas's,
+                      the median h) outside R(t)
+                      and moving faster than a tenth of the post-shock speed 2 U / (gamma + 1):
+                      none in the similarity solution (the gas ahead of the shock is at rest),
+                      and the support keeps the smeared front out, so it counts particles that ran
+                      ahead of the blast through the cold gas; unlike the radius it does not
+                      depend on where a broken front's profile happens to peak
 shock_radius and the peak density are also time series (MEASURES).
 
 Measured (tests/test_scene_sedov.py, 2D, 64^2, t = 0.1): ssph's peak sits 1.2% inside R(t); disph
 lets the hot gas run through the cold gas (V = U / q of a cold particle next to the hot centre
-goes to ~0, so hot and cold particles hardly repel): 21% of the box escaped, up to 1.9 R, a
-square blast along the lattice's diagonals, and its peak-based radius is meaningless; zsph with alpha 0.1 and
+goes to ~0, so hot and cold particles hardly repel): 21.6% of the box escaped (ssph 0.1%, zsph
+alpha 0.1 3.9%), up to 1.9 R, a square blast along the lattice's diagonals, and its peak-based
+radius is meaningless; zsph with alpha 0.1 and
 run.u_floor_factor=0.5 completes, 3.5% inside R (32^2: 7.4%; ssph 5.3%); alpha 0.5 fails
 (tests/test_scene_sedov.py).
 """
@@ -180,10 +183,12 @@ class Sedov(Scene):
         sel = r < 1.2 * R
         exact = self.exact(r[sel], t)
         rho_jump = (self.gamma + 1.0) / (self.gamma - 1.0) * self.cfg.rho0
-        # the similarity solution's post-shock speed 2 U / (gamma + 1), U = dR/dt = 2 R / ((j + 2) t)
-        v_post = 4.0 * R / ((self.dim + 2.0) * t * (self.gamma + 1.0)) if t > 0 else np.inf
+        # the similarity solution's post-shock speed 2 U / (gamma + 1), U = dR/dt = alpha R / t
+        v_post = 2.0 * self.solution.alpha * R / (t * (self.gamma + 1.0)) if t > 0 else np.inf
         speed = np.sqrt((fields["velocity"] ** 2).sum(axis=1))
-        escaped = (r > 1.1 * R) & (speed > 0.1 * v_post)
+        # a kernel support of the ambient gas (median h) ahead of R: the smeared front does not count
+        support = 2.0 * float(np.median(fields["smoothing_length"]))
+        escaped = (r > R + support) & (speed > 0.1 * v_post)
         return {
             "shock_radius": r_peak,
             "shock_radius_exact": R,

@@ -9,7 +9,7 @@ omega < 2 / lambda_max(D^-1 A), and is fastest at 2 / (lambda_min + lambda_max).
 
 `omega: auto` (the default) takes omega = 1.7 / g, g an upper bound of lambda_max(D^-1 A)
 computed from the matrix at every solve (`spectral_bound`: Collatz-Wielandt's bound after five
-power steps, within 2-5% of lambda_max; Gershgorin's row sums, its first step, were 7-19% above).
+power steps, within 2-5% of lambda_max; Gershgorin's row sums, its first step, were 7-23% above).
 The top mode then shrinks by at least 0.7 per iteration, and the slow modes (the smallest
 eigenvalues, the particle-scale zig-zags) get close to the best omega: the factor 1.7 is the best
 compromise of 1.5-1.9 over 1D/2D/3D lattices, a 4:1 jump and eta 1.2-2.0.  Measured iterations
@@ -38,7 +38,7 @@ from ._base import (DIVERGENCE, SolverConfig, VolumeSolver, check_omega, finish,
 class JacobiConfig(SolverConfig):
     name: str = "jacobi"
     max_iter: int = 2000
-    omega: Union[float, str] = "auto"     # a number in (0, 2), or auto: 1.7 / bound of lambda_max
+    omega: Union[int, float, str] = "auto"     # a number in (0, 2), or auto: 1.7 / bound of lambda_max
 
 
 @njit(parallel=True, cache=True)
@@ -68,7 +68,7 @@ AUTO_SAFETY = 1.7    # omega = AUTO_SAFETY / g: the top mode's factor |1 - omega
 AUTO_POWER_STEPS = 5  # power steps tightening the bound (each costs one pass over A)
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def spectral_bound(indptr, indices, data, dinv, steps):
     """An upper bound g >= lambda_max(D^-1 A) for a nonnegative A: Collatz-Wielandt's
     max_i (B x)_i / x_i, B = D^-1 A, for x = 1 (Gershgorin's row-sum bound) and after each of
@@ -76,15 +76,15 @@ def spectral_bound(indptr, indices, data, dinv, steps):
     n = dinv.size
     x = np.ones(n)
     y = np.empty(n)
+    ratio = np.empty(n)
     best = np.inf
     for _ in range(steps + 1):
-        g = 0.0
-        for i in range(n):
+        for i in prange(n):
             y[i] = dinv[i] * row_dot(indptr, indices, data, x, i)
-            g = max(g, y[i] / x[i])
-        best = min(best, g)
+            ratio[i] = y[i] / x[i]
+        best = min(best, ratio.max())
         scale = 1.0 / y.max()      # keep x of order 1
-        for i in range(n):
+        for i in prange(n):
             x[i] = y[i] * scale
     return best
 

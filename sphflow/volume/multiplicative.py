@@ -6,9 +6,9 @@ e <- (I - diag(V / b) A) e.  The rows of A diag(V) sum to b_i there, so by Gersh
 eigenvalues of diag(V / b) A lie in [-1, 1] and, for a positive definite A and V > 0, in
 (0, 1]: it converges (locally) whenever A is positive definite and the solution is
 positive, with factor 1 - lambda_min(diag(V/b) A) set
-by the zig-zag modes.  That is slower than damped Jacobi (whose step 0.6 / W(0) is about
-1.6x larger than V on a 2D lattice at eta = 1.2): 358 against 139 iterations on the
-100 x 100 perturbed test lattice.  For an indefinite A (M4 in 2D, eta >= 1.5), or when the
+by the zig-zag modes.  That is slower than damped Jacobi (whose step omega / W(0), omega 0.6 to
+0.65, is about 1.6x larger than V on a 2D lattice at eta = 1.2): 358 against 139 (omega 0.6) and
+142 (omega auto) iterations on the 100 x 100 perturbed test lattice.  For an indefinite A (M4 in 2D, eta >= 1.5), or when the
 solution itself has negative entries, it cannot converge: V stays positive and the result
 says "max_iter reached" or "diverged".
 """
