@@ -155,7 +155,7 @@ def test_cg_needs_far_fewer_iterations_than_damped_jacobi():
 def test_cg_over_jacobi_across_eta(eta, cg_iters, jacobi_iters):
     """The CG / damped-Jacobi iteration ratio on the 2D 100^2 perturbed lattice (Wendland C2)
     falls as 1/sqrt(cond): 0.239 / 0.206 / 0.157 / 0.081 at eta 1.2 / 1.3 / 1.5 / 2.0 (cond 19,
-    27, 49, 214), so "under a fifth" holds from eta 1.5 on (Dehnen & Aly's C2 choice)."""
+    27, 49, 214), so "under a fifth" holds from eta 1.5 on."""
     P = lattice(100, 2, 0.2, eta=eta)
     v0 = shepard_volumes(P)
     cg, jacobi = make("cg").solve(P, v0), make("jacobi").solve(P, v0)
