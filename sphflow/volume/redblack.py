@@ -89,14 +89,18 @@ def _cells_kernel(x, periodic, box_lo, box_length, support):
                 hi = max(hi, x[i, k])
             extent = max(hi - lo, 1e-300) * (1.0 + 1e-12)
             ncell = max(1, int(np.floor(extent / support)))
-        width = extent / ncell
+        inv_width = ncell / extent
+        inv_extent = 1.0 / extent
+        wrap = periodic[k]
         for i in range(n):
             t = x[i, k] - lo
-            if periodic[k]:
-                t = t % extent
-            c = min(max(int(np.floor(t / width)), 0), ncell - 1)
+            if wrap:
+                # branch-free wrap: a guarded `t % extent` was if-converted into an fmod for
+                # every particle (11x slower: 0.14 ms of a 4 ms 1D vsph step at 14,400 particles)
+                t -= extent * np.floor(t * inv_extent)
+            c = min(max(int(t * inv_width), 0), ncell - 1)   # t >= 0: int() is floor
             cell[i] = cell[i] * ncell + c
-            colour[i] += (c % 2) << k
+            colour[i] += (c & 1) << k
     return cell, colour, True
 
 
