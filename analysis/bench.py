@@ -43,6 +43,7 @@ prints the table, the O(N) flatness (max / min of the CPU time per particle-step
 """
 import argparse
 import json
+import math
 import os
 import resource
 import subprocess
@@ -243,15 +244,12 @@ def run_ratio_case(scene, size, methods, blocks, budget_particle_steps, max_step
     ms = {m: [] for m in hydros}
     for _ in range(blocks):
         for method in list(hydros):
-            hydro = hydros[method]
-            c0 = time.process_time()
-            try:
-                for _ in range(per_block):
-                    hydro.step(hydro.timestep())
-            except RunFailure:
-                del hydros[method]                  # its blocks so far still count
+            block, failure = _time_steps(hydros[method], per_block, math.inf, 1)
+            if failure:
+                del hydros[method]                  # its whole blocks so far still count
                 continue
-            ms[method].append(1e3 * (time.process_time() - c0) / per_block)
+            steps, cpu = block[0][:2]
+            ms[method].append(1e3 * cpu / steps)
     base = np.array(ms[methods[0]])
     out = {"scene": scene, "size": size, "n_particles": int(n), "steps_per_block": per_block,
            "best_ms": {}, "median_ratio": {}}

@@ -39,15 +39,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError, RunFailure
+from ..errors import ConfigError
 from ..registry import SURFACES
-from .offset import offset_measure, planar_tables, smoothstep
+from . import ROWS_MAX_ITER, ROWS_TOL, relative_offset, smoothstep, solve_surface_rows
+from .offset import offset_measure, planar_tables
 
-
-# the blended-row solve (solve_surface_rows): BiCGSTAB's relative residual and its iterations
-# before the direct solve; harmonic's defaults, and what surface=offset mode=coupled uses
-ROWS_TOL = 1.0e-10
-ROWS_MAX_ITER = 200
 
 
 @dataclass
@@ -80,7 +76,7 @@ class HarmonicSurface:
         return None        # the solver's A V = 1 is the warm start of the surface system
 
     def chi(self, hydro, offset):
-        d = np.sqrt((offset * offset).sum(axis=1)) / hydro.p.h
+        d = relative_offset(offset, hydro.p.h)
         return d, smoothstep((d - self.cfg.delta_lo) / (self.cfg.delta_hi - self.cfg.delta_lo))
 
     def blend(self, hydro, v, wsum, offset, A):
@@ -91,32 +87,3 @@ class HarmonicSurface:
         gamma = np.interp(d, self._delta_inc, self._gamma_of_delta)
         cfg = self.cfg
         return solve_surface_rows(A, v, chi, gamma, 1.0, cfg.anchor, cfg.tol, cfg.max_iter, "harmonic")
-
-
-def solve_surface_rows(A, v, chi, gamma, mean_weight, anchor, tol, max_iter, who):
-    """Solve the blended system, each row i
-
-        (1 - chi_i) [(A V)_i - 1] + chi_i [mean_weight (d_i V_i - (A V)_i) + anchor (d_i V_i - Gamma_i)] = 0
-
-    with d_i = sum_j A_ij: interior rows (chi = 0) are A V = 1; a surface row (chi = 1) is the
-    kernel-mean condition (`mean_weight` 1, `anchor` small: surface=harmonic) or the imposed
-    coverage d_i V_i = Gamma_i (`mean_weight` 0, `anchor` 1: surface=offset mode=coupled).
-    BiCGSTAB with a Jacobi preconditioner from v, a sparse direct solve if it does not converge."""
-    import scipy.sparse as sp              # imported here: every plug-in module is imported at start-up
-    import scipy.sparse.linalg as spla
-
-    n = A.shape[0]
-    rows = np.repeat(np.arange(n), np.diff(A.indptr))
-    rowsum = np.bincount(rows, weights=A.data, minlength=n)
-    data = A.data * (1.0 - (1.0 + mean_weight) * chi)[rows]
-    on_diagonal = A.indices == rows             # A holds every particle's own W(0)
-    data[on_diagonal] += (chi * (mean_weight + anchor) * rowsum)[rows[on_diagonal]]
-    M = sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape)
-    b = (1.0 - chi) + anchor * chi * gamma
-    jacobi = sp.diags(1.0 / data[on_diagonal])   # one diagonal entry per row, in row order
-    out, info = spla.bicgstab(M, b, x0=v, rtol=tol, atol=0.0, maxiter=max_iter, M=jacobi)
-    if info != 0 or not np.isfinite(out).all():
-        out = spla.spsolve(M.tocsc(), b)
-    if not np.isfinite(out).all():
-        raise RunFailure(f"surface={who}: the surface system gave non-finite V")
-    return out

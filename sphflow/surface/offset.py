@@ -30,6 +30,7 @@ from ..engine import loops
 from ..engine.kernels import kernel_values
 from ..errors import ConfigError
 from ..registry import SURFACES
+from . import ROWS_MAX_ITER, ROWS_TOL, relative_offset, smoothstep, solve_surface_rows
 
 
 @dataclass
@@ -39,12 +40,6 @@ class OffsetSurfaceConfig:
     table: str = "continuum"     # continuum (FORMULATION.md) | lattice (calibrated on a planar lattice face at kernel.eta)
     blend_depth: float = 1.0     # chi reaches 0 at this depth, in kernel supports (2h)
     delta_min: float = 0.02      # |delta| below this (in h) counts as interior: chi = 0
-
-
-def smoothstep(x):
-    """3 x^2 - 2 x^3 on x clipped to [0, 1]."""
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
 
 
 @lru_cache(maxsize=None)
@@ -136,8 +131,7 @@ class OffsetSurface:
         self._delta_inc, self._s_of_delta = delta[::-1], s[::-1]
 
     def _depth(self, hydro, offset):
-        ps = hydro.p
-        d = np.sqrt((offset * offset).sum(axis=1)) / ps.h
+        d = relative_offset(offset, hydro.p.h)
         depth = np.interp(d, self._delta_inc, self._s_of_delta)       # in units of h
         return d, depth
 
@@ -162,5 +156,4 @@ class OffsetSurface:
             return (1.0 - chi) * v + chi * gamma / wsum
         if not chi.any():
             return v
-        from .harmonic import ROWS_MAX_ITER, ROWS_TOL, solve_surface_rows
         return solve_surface_rows(A, v, chi, gamma, 0.0, 1.0, ROWS_TOL, ROWS_MAX_ITER, "offset")
