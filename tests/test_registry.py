@@ -66,12 +66,13 @@ def test_every_scene_writes_its_picture_and_error_measures(scene, tmp_path):
 
     cfg = compose([f"+experiment={scene}", "run.max_steps=3", "run.threads=1"])
     out = run_experiment(cfg, str(tmp_path))
-    assert os.path.basename(out["picture"]) == build(cfg).scene.picture
+    scene_obj = build(cfg).scene
+    assert os.path.basename(out["picture"]) == scene_obj.picture
     assert os.path.getsize(out["picture"]) > 10_000
     with xr.open_dataset(out["dataset"]) as ds:
         fields = {name: ds[name].isel(time=-1).values for name in ds.data_vars
                   if ds[name].dims[:2] == ("time", "particle")}
-        errors = build(cfg).scene.errors(fields, float(ds.time[-1]))
+        errors = scene_obj.errors(fields, float(ds.time[-1]))
         assert errors, f"scene {scene} has no error measures"
         for name, value in errors.items():
             assert ds.attrs[name] == pytest.approx(value, nan_ok=True), name
