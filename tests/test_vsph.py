@@ -19,6 +19,12 @@ interior starts at rho0 and p = 0; with m = rho0 dx^2 it started 1.8% compressed
                     1.5 / 2 / 3 give 8.2e-2 / 4.0e-2 / 3.9e-2 / 9.9e-3 / 7.4e-2 / 1.6e-1 c_s, table=lattice
                     7.3e-2; chi from |delta| (harmonic's ramp) 8.8e-3 .. 9.9e-2: no setting holds
                     1e-2 with a margin, the instability the talk expects from imposing the offset.
+  offset, coupled, calibrate=true, delta_min=0 (an exact start, surface V = interior V to 1.2e-9):
+                    max |v| / c_s 4.6e-5 over the first 1.25 crossings, then growing 1.71x per
+                    crossing (3.8e-3 at 10 crossings, 0.17 at 25, where it saturates); rhs mode
+                    calibrated: 2e-8 at first, V <= 0 after 25 crossings.  The instability is the
+                    feedback of the positions on delta and Gamma, not the corner's start error
+                    (uncalibrated, the corner particle's V is 5.7% too large).
   surface=harmonic  1.002 at t = 0, every V within 0.5% of the interior's; max |v| / c_s = 9.5e-4;
                     max |area change| 5.1e-4 (at t = 0), 1e-7 at the end.
 harmonic at eta 1.3 / 1.5 / 2.0: 3.0e-3 / 1.2e-3 / 5.0e-3 c_s, area 1.8e-3 / 3.5e-4 / 3.1e-3 (chi ramp
@@ -113,6 +119,40 @@ def test_surface_block_offset_coupled_into_the_solve():
     assert max(np.abs(buffer.measures["area_change"])) < 2e-3                            # measured 5.6e-4
 
 
+def test_surface_block_offset_is_unstable_from_an_exact_start():
+    """The talk expects imposing the offset to be unstable.  surface.calibrate=true (offset.py)
+    starts the coupled offset in exact equilibrium (delta_min = 0: every row within a support of
+    the surface blended), so whatever moves grows out of round-off: it grows exponentially,
+    1.71x per sound crossing over crossings 5-10, 84x from the first 1.25 crossings to the end,
+    while harmonic's start-up motion decays (the test below)."""
+    setup, buffer, status, info, errors = _block("surface=offset", "surface.mode=coupled",
+                                                 "surface.calibrate=true", "surface.delta_min=0")
+    assert status == "completed"
+    v0 = buffer.fields["volume"][0]
+    assert np.abs(v0 / v0[setup.scene.interior].mean() - 1).max() < 1e-7     # measured 1.2e-9
+    speed = np.array(buffer.measures["max_speed_over_cs"])
+    crossings = np.array(buffer.times) * setup.scene.cs0 / setup.scene.cfg.size
+    assert speed[1:6].max() < 2e-4                                          # measured 4.6e-5
+    assert speed[-1] > 30 * speed[1:6].max()                                # measured 84x
+    growth = np.exp(np.polyfit(crossings[20:], np.log(speed[20:]), 1)[0])
+    assert 1.5 < growth < 1.95                                              # measured 1.71 per crossing
+
+
+def test_surface_calibrate_needs_an_interior():
+    """calibrate's V_ref is the volume of the rows with chi = 0; with none the run stops with the reason."""
+    from sphflow.errors import RunFailure
+    from sphflow.surface.offset import OffsetSurface, OffsetSurfaceConfig
+
+    surface = OffsetSurface(OffsetSurfaceConfig(mode="coupled", calibrate=True))
+    ones = np.ones(4)
+    with pytest.raises(RunFailure, match="surface.calibrate needs rows with chi = 0"):
+        surface._calibration(ones, ones, np.full(4, 0.5), ones)
+    factor = surface._calibration(np.array([2.0, 2.0, 1.5]), np.array([1.0, 1.0, 0.25]),
+                                  np.array([0.0, 0.0, 0.5]), ones)
+    # V_ref = 1 / 2; the coupled row 0.5 (1.5 V - Gamma') + 0.5 (1.5 V - 1) = 0 at V = 1/2: Gamma' = 0.5 = 2 x 0.25
+    assert factor == pytest.approx([1.0, 1.0, 2.0])
+
+
 def test_surface_block_harmonic_stays_put_over_ten_crossings():
     """The issue's bars: over ten sound crossings max |v| < 1e-2 c_s and |area change| < 2%.
     surface=harmonic (the experiment's default) meets both: measured 9.5e-4 c_s and 5.1e-4."""
@@ -120,9 +160,11 @@ def test_surface_block_harmonic_stays_put_over_ten_crossings():
     assert status == "completed"
     assert buffer.times[-1] == pytest.approx(10 * setup.scene.cfg.size / setup.scene.cs0)
     assert len(buffer.times) == 41
-    speed, area = max(buffer.measures["max_speed_over_cs"]), max(np.abs(buffer.measures["area_change"]))
+    speeds = buffer.measures["max_speed_over_cs"]
+    speed, area = max(speeds), max(np.abs(buffer.measures["area_change"]))
     assert speed < 1e-2 and area < 0.02
     assert speed < 2e-3 and area < 1e-3                 # measured 9.5e-4, 5.1e-4
+    assert max(speeds[-10:]) < 0.6 * speeds[1]          # measured 0.45: the start-up motion decays
     assert abs(buffer.measures["area_change"][-1]) < 1e-4
 
 

@@ -19,6 +19,15 @@ depth s below a planar surface, so it can be inverted for s:
                   (mode=blend rewrites the outer V after the solve and leaves them as they
                   were); the same blended-row solve as surface=harmonic, with the offset's
                   coverage in place of harmonic's kernel-mean condition.
+`calibrate=true` (an experiment, any mode): at the first step each row's Gamma_i is scaled by
+the factor f_i that makes V = V_ref (the interior volume, the median of 1 / sum_j W over the
+rows with chi = 0: exact on a uniform lattice) solve the row of the mode's system on the
+start's positions: rhs: Gamma'_i = V_ref sum_j W_ij; blend: Gamma'_i = sum_j W_ij (V_ref -
+(1 - chi_i) V_solve,i) / chi_i; coupled: Gamma'_i = (V_ref sum_j W_ij - (1 - chi_i)) / chi_i.
+f_i = Gamma'_i / Gamma_i then travels with the particle (and into restarts).  A uniform start
+at rest is then an exact equilibrium, so whatever motion follows grows out of round-off
+through the treatment's own feedback (positions -> delta -> Gamma -> V -> pressure): it asks
+whether the offset's failure is its start-up error or an instability (tests/test_vsph.py).
 Ruiz-Bonilla et al. 2022 and REMIX (Sandnes et al. 2025) use the same offset as a switch.
 """
 from dataclasses import dataclass
@@ -28,9 +37,12 @@ import numpy as np
 
 from ..engine import loops
 from ..engine.kernels import kernel_values
-from ..errors import ConfigError
+from ..errors import ConfigError, RunFailure
 from ..registry import SURFACES
 from . import ROWS_MAX_ITER, ROWS_TOL, relative_offset, smoothstep, solve_surface_rows
+
+
+CALIBRATION = "coverage_factor"   # the particles' extra array of `calibrate`'s factors f_i
 
 
 @dataclass
@@ -40,6 +52,7 @@ class OffsetSurfaceConfig:
     table: str = "continuum"     # continuum (FORMULATION.md) | lattice (calibrated on a planar lattice face at kernel.eta)
     blend_depth: float = 1.0     # chi reaches 0 at this depth, in kernel supports (2h)
     delta_min: float = 0.02      # |delta| below this (in h) counts as interior: chi = 0
+    calibrate: bool = False      # scale Gamma so the first step's surface V is the interior's (docstring)
 
 
 @lru_cache(maxsize=None)
@@ -138,20 +151,45 @@ class OffsetSurface:
     def measure(self, hydro):
         return offset_measure(hydro)
 
-    def target(self, hydro, wsum, offset):
-        if self.cfg.mode != "rhs":
-            return None
-        _, depth = self._depth(hydro, offset)
-        return np.interp(depth, self.s, self.gamma)
-
-    def blend(self, hydro, v, wsum, offset, A):
-        if self.cfg.mode == "rhs":
-            return v
+    def _coverage(self, hydro, wsum, offset, v=None):
+        """(Gamma_i, chi_i): each row's coverage (calibrated with `calibrate`) and blend weight."""
         d, depth = self._depth(hydro, offset)
         gamma = np.interp(depth, self.s, self.gamma)
         limit = 2.0 * self.cfg.blend_depth      # in h: blend_depth supports
         chi = 1.0 - smoothstep(depth / limit)    # 1 at the surface, 0 at `limit`
         chi[d < self.cfg.delta_min] = 0.0
+        if self.cfg.calibrate:
+            extra = hydro.p.extra
+            if CALIBRATION not in extra:
+                extra[CALIBRATION] = self._calibration(wsum, gamma, chi, v)
+            gamma = gamma * extra[CALIBRATION]
+        return gamma, chi
+
+    def _calibration(self, wsum, gamma, chi, v):
+        """f_i = Gamma'_i / Gamma_i, Gamma'_i the coverage for which V = V_ref solves row i (docstring)."""
+        interior = chi == 0.0
+        v_ref = float(np.median(1.0 / wsum[interior])) if interior.any() else 0.0
+        if not v_ref > 0.0:
+            raise RunFailure("surface.calibrate needs rows with chi = 0 (an interior) at the start")
+        if self.cfg.mode == "rhs":
+            return v_ref * wsum / gamma
+        rows = chi > 0.0
+        c = np.where(rows, chi, 1.0)
+        if self.cfg.mode == "blend":
+            wanted = wsum * (v_ref - (1.0 - c) * v) / c
+        else:
+            wanted = (v_ref * wsum - (1.0 - c)) / c
+        return np.where(rows, wanted / gamma, 1.0)
+
+    def target(self, hydro, wsum, offset):
+        if self.cfg.mode != "rhs":
+            return None
+        return self._coverage(hydro, wsum, offset)[0]
+
+    def blend(self, hydro, v, wsum, offset, A):
+        if self.cfg.mode == "rhs":
+            return v
+        gamma, chi = self._coverage(hydro, wsum, offset, v)
         if self.cfg.mode == "blend":
             return (1.0 - chi) * v + chi * gamma / wsum
         if not chi.any():
