@@ -252,7 +252,7 @@ def run_experiment(cfg, out_dir):
         "dim": setup.scene.dim,
         "n_particles": setup.hydro.p.n,
         "status": status,
-        "unit_system": "code units of the scene (L, M, T)",
+        "unit_system": setup.eos.unit_system,
         "config_json": json.dumps(OmegaConf.to_container(cfg, resolve=True)),
         **info,
     }

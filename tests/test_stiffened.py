@@ -67,3 +67,19 @@ def test_h_outgrowing_a_periodic_box_is_a_recorded_failure():
     assert status.startswith("failed: periodic box of length 2 is too small for smoothing length")
     with pytest.raises(ConfigError, match="too short for h"):
         build(compose(["+experiment=sod", "scene.n_left=100", "scene.right=[0.08,0,0.1]", "kernel.eta=5"]))
+
+
+@pytest.mark.parametrize("experiment, eos, units", [
+    ("stiffened_tube", "stiffened", "SI (L = m, M = kg, T = s)"),
+    ("sod", "ideal", "code units of the scene (L, M, T)"),
+])
+def test_run_nc_says_its_units(tmp_path, experiment, eos, units):
+    """unit_system follows the EOS: a stiffened gas's p_inf is in Pa, an ideal gas has no scale.
+    vsph's solver_time_s is a measured wall time, in seconds."""
+    cfg = compose([f"+experiment={experiment}", f"eos={eos}", "scheme=vsph", "solver=cg",
+                   "scheme.adaptive_h=true", "run.max_steps=3", "output.plot=false"])
+    result = run_experiment(cfg, str(tmp_path))
+    with xr.open_dataset(result["dataset"]) as ds:
+        assert ds.attrs["unit_system"] == units
+        assert ds.solver_time_s.attrs["units"] == "s"
+        assert ds.dt.attrs["units"] == "T"

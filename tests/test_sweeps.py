@@ -21,6 +21,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from sphflow.collect import build_dataset, collect, write
+from sphflow.registry import SOLVERS
 from sphflow.sweep import count_jobs, cpu_count, job_threads
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -309,8 +310,10 @@ def test_threads_per_job(hydra_cfg, total, threads, concurrent):
 @pytest.mark.parametrize("preset, params, jobs", [
     ("convergence", {"scheme": "ssph,disph", "scene.n_left": "100,200,400,800"}, 8),
     ("alpha", {"scheme": "zsph", "scheme.alpha": "0.25,0.5,0.75,1.0"}, 4),
-    ("solvers", {"scheme": "zsph", "scheme.correction": "plain,relaxed,anderson,newton",
-                 "scheme.alpha": "0.5,0.75"}, 8),
+    ("corrections", {"scheme": "zsph", "scheme.correction": "plain,relaxed,anderson,newton",
+                     "scheme.alpha": "0.5,0.75"}, 8),
+    ("solvers", {"scheme": "vsph", "scheme.adaptive_h": "true",
+                 "solver": "jacobi,sor,redblack,cg,multigrid,evolve,multiplicative"}, 7),
 ])
 def test_presets_set_multirun_and_the_sweep(preset, params, jobs):
     from hydra import compose, initialize_config_dir
@@ -340,6 +343,22 @@ def test_progress_callback_counts_the_jobs_and_caps_joblib_workers(tmp_path):
     (tmp_path / "0").mkdir()
     (tmp_path / "0" / ".sphflow_status").write_text("failed: time step collapsed ...")
     assert progress_line(tmp_path) == "sweep: 1 done (1 failed), 7 remaining"
+
+
+def test_solvers_preset_runs_every_volume_solver(tmp_path):
+    """`+sweep=solvers`: vsph on Sod once per registered volume solver; each completes, the
+    iterating solvers reach their tol at every step, evolve does its 2 sweeps."""
+    result = sphflow(*TINY, "+sweep=solvers", "scene.n_left=60", f"hydra.sweep.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert sorted(v[0] for v in sweep_values(tmp_path, ("solver",))) == sorted(SOLVERS.names())
+    for path in runs_in(tmp_path):
+        with xr.open_dataset(path) as ds:
+            name = check_config_matches_overrides(path)[1]["solver"]
+            assert ds.attrs["status"] == "completed", name
+            if name == "evolve":
+                assert set(ds.solver_iterations.values) == {2}
+            else:
+                assert float(ds.solver_residual.max()) <= 1e-8 * (1 + 1e-6), name
 
 
 def test_preset_runs_without_dash_m(tmp_path):

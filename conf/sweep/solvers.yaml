@@ -1,16 +1,17 @@
 # @package _global_
-# Solver study, 8 runs.  PLACEHOLDER: the issue means vsph's volume solvers, but vsph does not
-# exist yet (issue 4), so this sweeps zsph's Z-correction method instead
-# (scheme.correction, see sphflow/volume/zcorrection.py) at two exponents.  A method that does
-# not converge ends that run with status "failed: Z correction ..."; the sweep goes on.
+# vsph's volume solvers (the `solver` group, sphflow/volume/), one run each, 7 runs: the same
+# scheme and scene, so the collected store compares their iterations, residuals, solver time
+# and accuracy side by side.  Adaptive h: constant h runs away on Sod (sphflow/schemes/vsph.py).
 #   python -m sphflow +experiment=sod +sweep=solvers
-# The mean/max correction_iterations of every run are in the collected store.
+#   python -m sphflow +experiment=sod +sweep=solvers scene.n_left=100,200,400    (x resolution)
+# A solver that fails (V <= 0, no convergence with scheme.on_no_convergence=fail) ends only
+# its own run; the sweep goes on.
 hydra:
   mode: MULTIRUN
   sweep:
     dir: runs/sweeps/solvers/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweeper:
     params:
-      scheme: zsph
-      scheme.correction: plain,relaxed,anderson,newton
-      scheme.alpha: 0.5,0.75
+      scheme: vsph
+      scheme.adaptive_h: "true"
+      solver: jacobi,sor,redblack,cg,multigrid,evolve,multiplicative

@@ -38,6 +38,7 @@ class StiffenedGas(EquationOfState):
     which for this EOS is the same constant pair everywhere."""
 
     positive_pressure = False
+    unit_system = "SI (L = m, M = kg, T = s)"          # its parameters are in Pa, kg/m^3, J/kg
 
     def __init__(self, cfg):
         super().__init__(cfg)

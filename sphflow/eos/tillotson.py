@@ -159,6 +159,7 @@ class Tillotson(EquationOfState):
     """
 
     positive_pressure = False
+    unit_system = "SI (L = m, M = kg, T = s)"          # its parameters are in Pa, kg/m^3, J/kg
 
     def __init__(self, cfg):
         super().__init__(cfg)

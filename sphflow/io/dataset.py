@@ -72,6 +72,7 @@ class SnapshotBuffer:
         step_meta = {
             "step_time": ("time at the end of the step", "T"),
             "dt": ("time step", "T"),
+            "solver_time_s": ("wall time of the volume solve", "s"),   # measured, not simulated
         }
         for key, values in self.steps.items():
             long_name, units = step_meta.get(key, (key.replace("_", " "), "1"))
