@@ -1,11 +1,12 @@
-"""Every command line in the README composes and builds (an example in the README is tested)."""
+"""Every command line in the README composes, builds and runs its first steps (an example in the
+README is tested; what a full run gives is the scene tests' business)."""
 import os
 import re
 
 import pytest
 
 from sphflow.config import compose
-from sphflow.run import build
+from sphflow.run import build, simulate
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -29,8 +30,10 @@ def overrides(words):
 
 
 @pytest.mark.parametrize("words", readme_commands(), ids=lambda w: " ".join(w[3:])[:60])
-def test_readme_command_composes_and_builds(words):
-    build(compose(overrides(words)))
+def test_readme_command_composes_builds_and_runs(words):
+    setup = build(compose(overrides(words) + ["run.max_steps=3"]))
+    buffer, status, info = simulate(setup, progress=False)
+    assert status.startswith("failed: run.max_steps = 3 reached"), status   # ran 3 steps, no other stop
 
 
 def test_readme_has_commands():

@@ -26,7 +26,7 @@ interior starts at rho0 and p = 0; with m = rho0 dx^2 it started 1.8% compressed
                     feedback of the positions on delta and Gamma, not the corner's start error
                     (uncalibrated, the corner particle's V is 5.7% too large).
   surface=harmonic  1.002 at t = 0, every V within 0.5% of the interior's; max |v| / c_s = 9.5e-4;
-                    max |area change| 5.1e-4 (at t = 0), 1e-7 at the end.
+                    max |area change| 5.1e-4 (at t = 0), 4.5e-6 at the end.
 harmonic at eta 1.3 / 1.5 / 2.0: 3.0e-3 / 1.2e-3 / 5.0e-3 c_s, area 1.8e-3 / 3.5e-4 / 3.1e-3 (chi ramp
 [0.005, 0.02]; the earlier [0.02, 0.10] gave 1.3e-2 at 1.5 and 2.6e-2 at 2.0: harmonic.py);
 32^2: 7.6e-4 c_s; Tillotson granite 9.5e-4.
@@ -165,17 +165,17 @@ def test_surface_block_harmonic_stays_put_over_ten_crossings():
     assert speed < 1e-2 and area < 0.02
     assert speed < 2e-3 and area < 1e-3                 # measured 9.5e-4, 5.1e-4
     assert max(speeds[-10:]) < 0.6 * speeds[1]          # measured 0.45: the start-up motion decays
-    assert abs(buffer.measures["area_change"][-1]) < 1e-4
+    assert abs(buffer.measures["area_change"][-1]) < 1.5e-5      # measured 4.5e-6
 
 
-@pytest.mark.parametrize("eta, speed_max", [(1.5, 3e-3), (2.0, 1e-2)])     # measured 1.2e-3, 5.0e-3
-def test_surface_block_harmonic_holds_at_larger_eta(eta, speed_max):
+@pytest.mark.parametrize("eta, speed_max, area_max", [(1.5, 3e-3, 1e-3), (2.0, 1e-2, 6e-3)])
+def test_surface_block_harmonic_holds_at_larger_eta(eta, speed_max, area_max):
     """The chi ramp [0.005, 0.02] makes the cut second layer a surface row at eta >= 1.5: max |v|
     1.2e-3 / 5.0e-3 c_s at eta 1.5 / 2.0 (the earlier ramp [0.02, 0.10]: 1.3e-2 / 2.6e-2)."""
     setup, buffer, status, info, errors = _block("surface=harmonic", f"kernel.eta={eta}")
     assert status == "completed"
     assert max(buffer.measures["max_speed_over_cs"]) < speed_max
-    assert max(np.abs(buffer.measures["area_change"])) < 0.01             # measured 3.5e-4 / 3.1e-3
+    assert max(np.abs(buffer.measures["area_change"])) < area_max         # measured 3.5e-4 / 3.1e-3
 
 
 def test_surface_block_mass_makes_the_interior_density_rho0():
