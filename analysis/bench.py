@@ -30,7 +30,7 @@ and size runs disph, vsph/evolve and vsph/cg on one thread in `--ratio-blocks` r
 each (run_ratio_case), so drift falls on all three alike; the attributes
 vsph_<solver>_over_disph_<scene>_<size> are those ratios (best block over best block; `_median`:
 the median of the rounds' ratios; `_separate`: the ratio of the cases' own rows, which on this
-machine moved by up to 0.3 between runs).  `--quick` runs a subset (a few minutes); the full bench's runtime
+machine differed from the interleaved ratio by up to 0.8, vsph at Sod n_left 12800).  `--quick` runs a subset (a few minutes); the full bench's runtime
 is printed at the end and stored (attribute `runtime_s`).
 
     python -m analysis.bench                 # full (make bench)

@@ -16,8 +16,9 @@ Everything under analysis/output/ is generated (git-ignored); delete it to start
 
 How long.  On the 2-core development machine (shared with other work; numba cache warm):
   --size tiny    about 2 minutes   (t_end 0.02-0.05, n_left 64-256: a smoke test)
-  --size small   7-11 minutes      (the default: 263 runs, Sod n_left 64-1024, 2D blocks 16^2;
-                                    measured 7.3 min fresh: runs 3.9, analysis 2.0, notebooks 1.4)
+  --size small   about 4-5 minutes (the default: 269 runs, Sod n_left 64-1024, 2D blocks 16^2;
+                                    measured 4.3 min fresh (--force): sweeps 3.4, analysis 0.4,
+                                    notebooks 0.5; 10.5 min while other jobs loaded the machine)
   --size full    not timed; the same sweeps at n_left up to 2048, 2D blocks 24^2, square 32^2
                  (the largest runs cost ~4x and ~16x those of small: expect an hour or more)
 Add about 40 s per worker when the numba cache must be rebuilt (after an engine change).

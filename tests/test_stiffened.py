@@ -4,6 +4,8 @@
 Measured density L1 [kg/m^3] at n_left = 100, 200, 400, 800:
   zsph (alpha 0.5)  6.67  3.80  2.16  1.21   order 0.82
   ssph              4.90  2.69  1.45  0.80   order 0.87
+  vsph (cg)         4.24  2.44  1.32         order 0.84 (100-400; adaptive h; evolve within 0.1%)
+disph is defined for an ideal gas only and refuses.
 """
 import numpy as np
 import pytest
@@ -11,19 +13,32 @@ import xarray as xr
 
 from sphflow.config import compose
 from sphflow.errors import ConfigError
+from sphflow.registry import SCHEMES
 from sphflow.run import build, run_experiment
 
 from .conftest import run_case
 
-L1_AT_400 = {"zsph": 2.4, "ssph": 1.6}
+# per scheme: its overrides and the density L1 bound at n_left 400 (measured: module docstring);
+# a new scheme needs its row here (or in REFUSES_NON_IDEAL)
+STIFFENED = {
+    "zsph": ((), 2.4),
+    "ssph": ((), 1.6),
+    "vsph": (("scheme.adaptive_h=true", "solver=cg"), 1.45),
+}
+REFUSES_NON_IDEAL = {"disph"}
 
 
-@pytest.mark.parametrize("scheme", ["zsph", "ssph"])
+@pytest.mark.parametrize("scheme", SCHEMES.names())
 def test_stiffened_tube_converges_to_exact_solution(scheme):
+    if scheme in REFUSES_NON_IDEAL:
+        with pytest.raises(ConfigError, match="defined for an ideal gas"):
+            build(compose(["+experiment=stiffened_tube", f"scheme={scheme}"]))
+        return
+    extra, bound = STIFFENED[scheme]
     n = np.array([100, 200, 400])
-    l1 = np.array([run_case(("+experiment=stiffened_tube", f"scheme={scheme}", f"scene.n_left={k}"))[4]["l1_density"]
-                   for k in n])
-    assert l1[-1] < L1_AT_400[scheme]
+    l1 = np.array([run_case(("+experiment=stiffened_tube", f"scheme={scheme}", *extra,
+                             f"scene.n_left={k}"))[4]["l1_density"] for k in n])
+    assert l1[-1] < bound
     assert (np.diff(l1) < 0).all()
     assert -np.polyfit(np.log(n), np.log(l1), 1)[0] >= 0.7
 

@@ -27,7 +27,7 @@ from . import Scheme
 class ZsphConfig:
     name: str = "zsph"
     alpha: float = 0.5
-    correction: str = "newton"      # plain | relaxed | anderson | newton (3-5 iterations at any alpha)
+    correction: str = "newton"      # plain | relaxed | anderson | newton (2-3 per step, 4-7 from a disordered start)
     theta: Optional[float] = None   # relaxed / anderson step; default 2 alpha / (1 + alpha)
     max_iter: int = 50
     tol: float = 1e-8
