@@ -8,6 +8,11 @@ from sphflow.config import compose
 from sphflow.run import build, simulate
 
 
+# what a scheme needs on a moving 1D problem beyond its defaults (vsph: constant h runs away on
+# Sod, sphflow/schemes/vsph.py); a scheme without an entry runs as configured
+NEEDS_1D = {"vsph": ("scheme.adaptive_h=true",)}
+
+
 @functools.lru_cache(maxsize=None)
 def run_case(overrides):
     """Run `python -m sphflow <overrides>` in-process; returns (setup, buffer, status, info, errors)."""

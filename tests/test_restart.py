@@ -13,14 +13,17 @@ import xarray as xr
 
 from sphflow.config import compose
 from sphflow.io.snapshots import read_snapshots
+from sphflow.registry import SCHEMES
 from sphflow.run import run_experiment
+
+from .conftest import NEEDS_1D
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-@pytest.mark.parametrize("scheme", ["disph", "zsph", "vsph"])
+@pytest.mark.parametrize("scheme", SCHEMES.names())
 def test_restart_reaches_the_uninterrupted_final_state(tmp_path, scheme):
-    extra = ["scheme.adaptive_h=true"] if scheme == "vsph" else []
+    extra = list(NEEDS_1D.get(scheme, ()))
     overrides = ["+experiment=sod", "scene.n_left=200", f"scheme={scheme}", "run.n_snapshots=8",
                  "output.plot=false"] + extra
     full = run_experiment(compose(overrides + ["output.keep_snapshots=true"]), str(tmp_path / "full"))

@@ -8,9 +8,18 @@ Pinned values (measured 2026-12, M4, eta 1.07, alpha 0.8, beta 3; L1 density ove
   toro4         1.236e-1   5.788e-2   2.852e-1   1.499e-1
   toro5         3.913e-1   2.022e-1   4.659e-1   2.408e-1
   p_ratio_1e5   4.293e-2   2.328e-2   5.179e-2   2.230e-2
+  preset        zsph 100   zsph 200   vsph 100   vsph 200   (zsph alpha 0.5; vsph cg, adaptive h)
+  toro1         2.415e-2   1.370e-2   1.779e-2   9.187e-3
+  toro2         1.015e-2   5.756e-3   1.146e-2   5.332e-3
+  toro3         2.751e-1   1.639e-1   1.888e-1   1.054e-1
+  toro4         2.536e-1   1.557e-1   1.914e-1   1.022e-1
+  toro5         5.825e-1   3.675e-1   5.813e-1   4.026e-1
+  p_ratio_1e5   3.771e-2   2.337e-2   2.930e-2   2.513e-2
   leblanc (n_left 600, slow): ssph 3.934e-4, disph 4.358e-4 (both complete)
-Every preset completes with ssph and disph (zsph too, at n_left 100); a failure is recorded as a
-status, shown here with zsph's plain correction at alpha 0.3 (FORMULATION.md: it diverges).
+Every preset completes with every scheme; the errors fall by 0.37-0.71 from n_left 100 to 200,
+except zsph's velocity on toro4 (0.962: the two colliding shocks' velocity L1 stalls) and
+vsph's density on p_ratio_1e5 (0.858).  A failure is recorded as a status, shown here with
+zsph's plain correction at alpha 0.3 (FORMULATION.md: it diverges).
 Thresholds carry a 10% margin.  Runs use one numba thread (1D: nothing to gain from two, and a
 loaded 2-core machine makes two threads 10x slower).
 """
@@ -18,10 +27,10 @@ import numpy as np
 import pytest
 
 from sphflow.config import compose
-from sphflow.registry import ConfigError
+from sphflow.registry import SCHEMES, ConfigError
 from sphflow.run import build
 
-from .conftest import run_one_thread
+from .conftest import NEEDS_1D, run_one_thread
 
 PRESETS = ["toro1", "toro2", "toro3", "toro4", "toro5", "p_ratio_1e5"]
 L1_DENSITY_200 = {
@@ -31,7 +40,16 @@ L1_DENSITY_200 = {
     ("toro4", "ssph"): 5.788e-2, ("toro4", "disph"): 1.499e-1,
     ("toro5", "ssph"): 2.022e-1, ("toro5", "disph"): 2.408e-1,
     ("p_ratio_1e5", "ssph"): 2.328e-2, ("p_ratio_1e5", "disph"): 2.230e-2,
+    ("toro1", "zsph"): 1.370e-2, ("toro1", "vsph"): 9.187e-3,
+    ("toro2", "zsph"): 5.756e-3, ("toro2", "vsph"): 5.332e-3,
+    ("toro3", "zsph"): 1.639e-1, ("toro3", "vsph"): 1.054e-1,
+    ("toro4", "zsph"): 1.557e-1, ("toro4", "vsph"): 1.022e-1,
+    ("toro5", "zsph"): 3.675e-1, ("toro5", "vsph"): 4.026e-1,
+    ("p_ratio_1e5", "zsph"): 2.337e-2, ("p_ratio_1e5", "vsph"): 2.513e-2,
 }
+# error ratios n_left 200 / 100 that do not fall below 0.8 (measured; module docstring)
+SLOW_RATIOS = {("toro4", "zsph", "l1_velocity"): 0.962, ("p_ratio_1e5", "vsph", "l1_density"): 0.858}
+
 GAMMA_53 = "eos.gamma=1.6666666666666667"
 
 
@@ -110,14 +128,16 @@ def test_bad_input_is_refused():
 
 
 # -- runs --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("scheme", ["ssph", "disph"])
+@pytest.mark.parametrize("scheme", SCHEMES.names())
 @pytest.mark.parametrize("preset", PRESETS)
 def test_l1_errors_fall_with_resolution(preset, scheme):
-    coarse = tube(preset, f"scheme={scheme}", "scene.n_left=100")
-    fine = tube(preset, f"scheme={scheme}", "scene.n_left=200")
+    coarse = tube(preset, f"scheme={scheme}", *NEEDS_1D.get(scheme, ()), "scene.n_left=100")
+    fine = tube(preset, f"scheme={scheme}", *NEEDS_1D.get(scheme, ()), "scene.n_left=200")
     assert coarse[2] == "completed" and fine[2] == "completed"
     for key in ("l1_density", "l1_pressure", "l1_velocity"):
-        assert fine[4][key] < 0.8 * coarse[4][key], key      # measured ratios 0.37-0.64
+        ratio = fine[4][key] / coarse[4][key]
+        slow = SLOW_RATIOS.get((preset, scheme, key))
+        assert ratio < (0.8 if slow is None else 1.05 * slow), key     # measured 0.37-0.71
     assert fine[4]["l1_density"] < 1.1 * L1_DENSITY_200[(preset, scheme)]
 
 
@@ -126,9 +146,10 @@ def test_toro1_l1_density_at_200_is_pinned():
     assert tube("toro1", "scheme=disph", "scene.n_left=200")[4]["l1_density"] == pytest.approx(1.556e-2, rel=0.05)
 
 
-@pytest.mark.parametrize("scheme", ["ssph", "disph"])
+@pytest.mark.parametrize("scheme", SCHEMES.names())
 def test_moving_tube_conserves_momentum_and_energy(scheme):
-    setup, buffer, status, info, errors = tube("toro5", f"scheme={scheme}", "scene.n_left=100")
+    setup, buffer, status, info, errors = tube("toro5", f"scheme={scheme}", *NEEDS_1D.get(scheme, ()),
+                                               "scene.n_left=100")
     momentum = np.array(buffer.momentum)[:, 0]
     scale = (setup.hydro.p.m * np.abs(setup.scene.initial_conditions().v[:, 0])).sum()
     assert np.abs(momentum - momentum[0]).max() < 1e-13 * scale
