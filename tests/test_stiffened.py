@@ -13,10 +13,10 @@ import xarray as xr
 
 from sphflow.config import compose
 from sphflow.errors import ConfigError
-from sphflow.registry import SCHEMES
+from sphflow.registry import EOS, SCHEMES
 from sphflow.run import build, run_experiment
 
-from .conftest import run_case
+from .conftest import relative_change, run_case
 
 # per scheme: its overrides and the density L1 bound at n_left 400 (measured: module docstring);
 # a new scheme needs its row here (or in REFUSES_NON_IDEAL)
@@ -51,8 +51,15 @@ def test_disph_refuses_a_non_ideal_eos():
 def test_y_of_p_refuses_an_initial_state_without_pressure():
     # granite at its reference density and u = 0 has p = 0: y = p^alpha is undefined
     with pytest.raises(ConfigError, match=r"y = p\^alpha, which needs p > 0"):
-        build(compose(["+experiment=stiffened_tube", "scheme=zsph", "eos=tillotson",
-                       "scene.left=[2680,0,0]", "scene.right=[2680,0,0]"]))
+        build(compose(["+experiment=impact", "scheme=zsph"]))
+
+
+def test_sod_refuses_an_eos_without_an_exact_riemann_solution():
+    """Tillotson has no exact Riemann solver here: refused at build, not an AttributeError at the
+    first error evaluation (found by running a Tillotson tube)."""
+    with pytest.raises(ConfigError, match="eos tillotson has none"):
+        build(compose(["+experiment=stiffened_tube", "eos=tillotson", "scheme=ssph",
+                       "scene.left=[3000,0,1e10]", "scene.right=[2680,0,1e6]"]))
 
 
 def test_p_below_zero_during_the_run_is_a_recorded_failure(tmp_path):
@@ -98,3 +105,23 @@ def test_run_nc_says_its_units(tmp_path, experiment, eos, units):
         assert ds.attrs["unit_system"] == units
         assert ds.solver_time_s.attrs["units"] == "s"
         assert ds.dt.attrs["units"] == "T"
+
+
+# every registered EOS in a run of its own kind, 40 steps: (overrides, bound on the relative
+# energy change; measured 1.2e-5 / 6.3e-7 / 1.1e-4, Tillotson's p_min = 0 clamp costing the most);
+# a new EOS needs its row here
+EOS_RUNS = {
+    "ideal": (("+experiment=sod", "scene.n_left=100"), 4e-5),
+    "stiffened": (("+experiment=stiffened_tube", "scene.n_left=100"), 2e-6),
+    "tillotson": (("+experiment=impact", "scene.n_per_metre=20"), 3e-4),
+}
+
+
+@pytest.mark.parametrize("eos", EOS.names())
+def test_every_eos_runs_and_conserves_energy(eos):
+    overrides, bound = EOS_RUNS[eos]
+    setup, buffer, status, info, errors = run_case(overrides + ("run.max_steps=40", "run.n_snapshots=40"))
+    assert setup.eos.name == eos
+    assert status.startswith("failed: run.max_steps = 40 reached")
+    assert np.isfinite(buffer.fields["pressure"][-1]).all()
+    assert relative_change(buffer.energy) < bound
