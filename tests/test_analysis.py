@@ -287,7 +287,9 @@ def test_every_sweep_run_composes(size):
     from sphflow.config import compose
 
     table = sweeps(size)
-    assert {"convergence", "correction", "shocks", "kernels", "surface"} <= set(table) or size == "tiny"
+    # tiny (the tests' and notebooks' size) leaves out the 2D and condensed-matter sweeps
+    tiny = {"convergence", "solvers", "iterations", "evolve", "correction", "shocks", "kernels", "contact", "surface"}
+    assert set(table) == (tiny if size == "tiny" else tiny | {"kernels2d", "strong_shocks", "square", "condensed"})
     for sweep in table.values():
         runs = sweep.runs()
         assert len(set(runs)) == len(runs)

@@ -35,7 +35,8 @@ def test_bench_quick_writes_a_complete_dataset(tmp_path):
             assert (values >= 0).all(), name
         else:
             assert (values > 0).all(), name
-    assert set(ds.status.values) <= {"completed"} | {s for s in ds.status.values if s.startswith("failed: ")}
+    # every case timed its steps without a failure (a failed case keeps its rows, status "failed: ...")
+    assert set(ds.status.values) == {"completed"}
     for key in ("runtime_s", "startup_wall_s", "swift_1d_particle_steps_per_cpu_s", "vsph_evolve_over_disph_max",
                 "disph_sod_best_over_swift", "vsph_evolve_over_disph_sod_100", "vsph_evolve_over_disph_square_16_median",
                 "vsph_evolve_over_disph_square_16_separate"):

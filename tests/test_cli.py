@@ -6,8 +6,8 @@ import sys
 
 import pytest
 import xarray as xr
-from hydra.errors import ConfigCompositionException
-from omegaconf.errors import ConfigKeyError, ValidationError
+from hydra.errors import ConfigCompositionException, MissingConfigException
+from omegaconf.errors import ConfigAttributeError, ValidationError
 
 from sphflow.config import compose
 from sphflow.registry import ConfigError
@@ -67,15 +67,20 @@ def test_bad_resolution_is_refused_with_a_clear_message(tmp_path):
     assert not (tmp_path / "run.nc").exists()
 
 
-@pytest.mark.parametrize("override, error, message", [
-    ("scene.n_lft=100", ConfigCompositionException, "n_lft"),        # misspelt key
-    ("scene.n_left=many", ConfigCompositionException, "many"),       # wrong type
-    ("scheme=nosuchscheme", ConfigCompositionException, "nosuchscheme"),
-    ("kernel.eta=abc", ConfigCompositionException, "abc"),
+# the exception Hydra raises, the omegaconf error it wraps (its __cause__; None: Hydra's own)
+@pytest.mark.parametrize("override, error, cause, message", [
+    ("scene.n_lft=100", ConfigCompositionException, ConfigAttributeError, "n_lft"),   # misspelt key
+    ("scene.n_left=many", ConfigCompositionException, ValidationError, "many"),       # wrong type
+    ("scheme=nosuchscheme", MissingConfigException, None, "nosuchscheme"),
+    ("kernel.eta=abc", ConfigCompositionException, ValidationError, "abc"),
 ])
-def test_compose_time_errors(override, error, message):
-    with pytest.raises(error, match=message):
+def test_compose_time_errors(override, error, cause, message):
+    with pytest.raises(error, match=message) as raised:
         compose(["+experiment=sod", override])
+    if cause is None:
+        assert raised.value.__cause__ is None
+    else:
+        assert isinstance(raised.value.__cause__, cause), repr(raised.value.__cause__)
 
 
 @pytest.mark.parametrize("override, message", [
@@ -92,7 +97,6 @@ def test_build_time_errors(override, message):
 def test_overrides_from_the_issue_compose():
     cfg = compose(["+experiment=sod", "scheme=disph", "scene.n_left=800", "eos.gamma=1.6667"])
     assert (cfg.scheme.name, cfg.scene.n_left, cfg.eos.gamma) == ("disph", 800, 1.6667)
-    assert ConfigKeyError and ValidationError   # the omegaconf errors Hydra wraps
 
 
 def test_a_2d_vsph_experiment_from_the_command_line(tmp_path):

@@ -40,26 +40,41 @@ def test_equal_mass_lattices_show_the_sampling_error():
     assert disph < 0.6 * ssph
 
 
-# bounds on the blip after five crossings (n 100, t 5), from the measured values below
-ADVECTED_BLIP = {"ssph": (0.3, 0.5), "disph": (0.0, 1e-3), "zsph": (0.0, 1e-3), "vsph": (0.0, 1e-3)}
+# per scheme, after five crossings (n 100, t 5), from the values measured with the test's set-up:
+#   invariance  bound on |moving - resting| / resting of blip and L1s (ssph also of L1(v));
+#               measured ssph 1.1e-12, disph 6.7e-11, zsph 2.0e-9, vsph 3.1e-7 (their iterative
+#               solves stop at other iterates in the two runs: Z correction; CG to max |A V - 1| <= 1e-8); 3x
+#   l1_velocity bound on |v - v0|: ssph 2.05e-3 (the blip's motion), the others 1.3e-14 - 4.3e-14
+#   blip        (low, high) of the pressure blip: ssph 0.397, the others 1.55e-4 - 1.56e-4
+ADVECTED = {
+    "ssph": {"invariance": 3e-12, "l1_velocity": 2.5e-3, "blip": (0.3, 0.5)},
+    "disph": {"invariance": 2e-10, "l1_velocity": 1e-13, "blip": (0.0, 3e-4)},
+    "zsph": {"invariance": 6e-9, "l1_velocity": 1e-13, "blip": (0.0, 3e-4)},
+    "vsph": {"invariance": 1e-6, "l1_velocity": 1e-13, "blip": (0.0, 3e-4)},
+}
 
 
 @pytest.mark.parametrize("scheme", SCHEMES.names())
 def test_advected_contact_after_five_crossings(scheme):
     """v0 = 1 for t = 5 (five crossings of the periodic box): every scheme gives the resting
-    contact's blip and L1 (SPH is Galilean invariant; measured equal to 4e-11 relative), so the
-    blip is the formulation's, not the advection's.  Measured (n 100): blip ssph 0.397, disph,
-    zsph and vsph (cg) 1.6e-4; L1(rho) ssph 1.0e-2, the others 9.7e-5 (n 200: 5.5e-3, 9.7e-5)."""
+    contact's blip and L1 (SPH is Galilean invariant: equal to round-off for ssph and disph, to
+    the iterative solves' tolerance for zsph and vsph), so the blip is the formulation's, not
+    the advection's.  Measured (n 100): blip ssph 0.397, disph, zsph and vsph (cg) 1.6e-4;
+    L1(rho) ssph 1.0e-2, the others 9.7e-5 (n 200: 5.5e-3, 9.7e-5)."""
+    if scheme not in ADVECTED:
+        raise KeyError(f"scheme {scheme} has no measured bounds in ADVECTED: measure and add them")
+    bounds = ADVECTED[scheme]
     common = (f"scheme={scheme}", "scene.n_per_length=100", "scene.t_end=5")
     rest = run_one_thread("contact", *common)
     moving = run_one_thread("contact", *common, "scene.v0=1")
     assert rest[2] == moving[2] == "completed"
-    for name in ("pressure_blip", "l1_density", "l1_pressure", "l1_velocity"):
-        # l1_velocity is |v - v0|: at rest ~1e-14 for the density-independent schemes
-        assert moving[4][name] == pytest.approx(rest[4][name], rel=1e-6, abs=1e-10), name
-    assert moving[4]["l1_velocity"] < 3e-3                       # ssph 2.1e-3: the blip's motion
-    low, high = ADVECTED_BLIP.get(scheme, (0.0, np.inf))   # a new scheme: invariance only
+    # l1_velocity is |v - v0|: ~1e-14 for the density-independent schemes, held by its bound below
+    names = ("pressure_blip", "l1_density", "l1_pressure") + (("l1_velocity",) if scheme == "ssph" else ())
+    for name in names:
+        assert moving[4][name] == pytest.approx(rest[4][name], rel=bounds["invariance"], abs=0.0), name
+    assert rest[4]["l1_velocity"] < bounds["l1_velocity"] and moving[4]["l1_velocity"] < bounds["l1_velocity"]
+    low, high = bounds["blip"]
     assert low < moving[4]["pressure_blip"] < high
-    # five crossings bring every particle back: the lattices of both runs coincide
+    # five crossings bring every particle back: the lattices of both runs coincide (measured 8.8e-13)
     np.testing.assert_allclose(np.sort(moving[0].hydro.p.x[:, 0]), np.sort(rest[0].hydro.p.x[:, 0]),
-                               atol=1e-8)
+                               rtol=0.0, atol=3e-12)

@@ -2,8 +2,8 @@
 adiabatic index along an isentrope, Tillotson's region boundaries, the local stiffened-gas pair,
 the inverse internal_energy(rho, p), and config errors.
 
-The EOS are looked up in the registry; checks of methods an EOS does not have yet
-(`rho_c2`, `stiffened_pair`: IdealGas gets them later) skip.
+The EOS are looked up in the registry; every registered EOS must have a case in CASES and the
+methods `rho_c2` and `stiffened_pair` (a new EOS without them fails, it is not skipped).
 """
 from math import exp, sqrt
 
@@ -312,6 +312,13 @@ def test_tillotson_pressure_continuous_at_region_boundaries(material):
 # local stiffened-gas pair and rho c^2
 
 
+def test_every_eos_has_a_case_and_the_local_stiffened_pair():
+    assert {name for _, name, _ in CASES} == set(EOS.names())
+    for name, cls in EOS.items():
+        for method in ("rho_c2", "stiffened_pair"):
+            assert callable(getattr(cls, method, None)), f"eos {name} has no {method}"
+
+
 def test_stiffened_pair_of_stiffened_gas_is_exact():
     eos = make("stiffened", gamma=3.0, p_inf=1.0e8)
     rho, u = sample(eos, "all", 50)
@@ -323,8 +330,6 @@ def test_stiffened_pair_of_stiffened_gas_is_exact():
 @pytest.mark.parametrize("case_id,region", STATE_CASES)
 def test_stiffened_pair_reproduces_local_state(case_id, region):
     eos = eos_of(case_id)
-    if not (hasattr(eos, "stiffened_pair") and hasattr(eos, "rho_c2")):
-        pytest.skip(f"{eos.name} has no stiffened_pair/rho_c2 yet")
     rho, u = sample(eos, region, 200, seed=7)
     p, cs = evaluate(eos, rho, u)
     rc2 = eos.rho_c2(rho, u)

@@ -5,34 +5,36 @@ import numpy as np
 import pytest
 
 from sphflow.config import compose
-from sphflow.engine import loops
+from sphflow.engine import loops, simulation
 from sphflow.engine.matrix import kernel_diagonal, kernel_matrix
 from sphflow.engine.neighbours import Box, brute_force_neighbours, build_grid, gather_counts, gather_lists
+from sphflow.registry import SOLVERS
 from sphflow.run import build
 
-# (overrides, steps, tolerance relative to the largest value): the engine's loops and the
-# deterministic solvers agree bit for bit; CG's prange dot products sum in a thread-dependent
-# order, so its solution moves within the solver tolerance (1e-8; measured up to 1.3e-8 of the
-# largest acceleration after 10 steps): those cases get 1e-6
 # the equal-mass square: its particles move (on one lattice disph stays at rest to 1e-14)
 SQUARE = ["+experiment=square", "scene.lattice=equal_mass"]
+SOD = ["+experiment=sod", "scene.n_left=200"]
+# (overrides, steps, tolerance relative to the largest value): the engine's loops and the
+# deterministic solvers agree bit for bit
 CASES = {
-    "sod-ssph": (["+experiment=sod", "scheme=ssph", "scene.n_left=200"], 40, 0.0),
-    "sod-disph": (["+experiment=sod", "scheme=disph", "scene.n_left=200"], 40, 0.0),
-    "sod-zsph": (["+experiment=sod", "scheme=zsph", "scene.n_left=200"], 20, 0.0),
-    "sod-vsph-evolve": (["+experiment=sod", "scheme=vsph", "scheme.adaptive_h=true",
-                         "solver=evolve", "scene.n_left=200"], 20, 0.0),
-    "sod-vsph-cg": (["+experiment=sod", "scheme=vsph", "scheme.adaptive_h=true", "solver=cg",
-                     "scene.n_left=200"], 20, 1e-6),
+    "sod-ssph": (SOD + ["scheme=ssph"], 40, 0.0),
+    "sod-disph": (SOD + ["scheme=disph"], 40, 0.0),
+    "sod-zsph": (SOD + ["scheme=zsph"], 20, 0.0),
     "square-disph": (SQUARE + ["scheme=disph", "scene.n_per_side=16"], 10, 0.0),
-    "square-ssph": (SQUARE + ["scheme=ssph", "scene.n_per_side=16", "scene.v_advect=1"],
-                    10, 0.0),
+    "square-ssph": (SQUARE + ["scheme=ssph", "scene.n_per_side=16", "scene.v_advect=1"], 10, 0.0),
     "square-zsph": (SQUARE + ["scheme=zsph", "scene.n_per_side=16"], 5, 0.0),
-    "square-vsph-evolve": (SQUARE + ["scheme=vsph", "solver=evolve",
-                            "scene.n_per_side=16"], 10, 0.0),
-    "square-vsph-cg": (SQUARE + ["scheme=vsph", "solver=cg", "scene.n_per_side=16"],
-                       10, 1e-6),
 }
+# vsph with every registered volume solver.  CG's prange dot products sum in a thread-dependent
+# order, so its solution moves within the solver tolerance (max |A V - b| <= 1e-8); measured
+# (omp layer, 2 threads) 1.3e-8 of the largest acceleration on the square after 10 steps and
+# 4.6e-15 on Sod after 20: 3x that.  The other solvers' parallel loops write one particle each or
+# reduce by max or an integer count (order-free): bit for bit.
+SOLVER_TOLERANCE = {("cg", "sod"): 1.5e-14, ("cg", "square"): 4e-8}
+for _solver in SOLVERS.names():
+    CASES[f"sod-vsph-{_solver}"] = (SOD + ["scheme=vsph", "scheme.adaptive_h=true", f"solver={_solver}"], 20,
+                                    SOLVER_TOLERANCE.get((_solver, "sod"), 0.0))
+    CASES[f"square-vsph-{_solver}"] = (SQUARE + ["scheme=vsph", f"solver={_solver}", "scene.n_per_side=16"], 10,
+                                       SOLVER_TOLERANCE.get((_solver, "square"), 0.0))
 
 
 def _final_state(overrides, steps):
@@ -51,9 +53,11 @@ def test_threads_do_not_change_results(case, monkeypatch):
     overrides, steps, tol = CASES[case]
     finals = []
     for threads in (1, 2):
-        # every loop threaded, however small the run (the engine's default runs these serially)
+        # every loop threaded, however small the run (the engine's default runs these serially),
+        # the volume and Z solves too
         monkeypatch.setattr(loops, "PARALLEL_MIN_PAIRS", 0)
         monkeypatch.setattr(loops, "PARALLEL_MIN_SIMPLE", 0)
+        monkeypatch.setattr(simulation, "PARALLEL_MIN_SOLVE", 0)
         numba.set_num_threads(threads)
         try:
             finals.append(_final_state(overrides, steps))

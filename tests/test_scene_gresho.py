@@ -30,8 +30,10 @@ def test_exact_vortex_is_in_equilibrium():
     assert gresho_pressure(np.array([0.0]))[0] == 5.0
     setup = build(compose(["+experiment=gresho", "scene.n_per_side=32"]))
     ics = setup.scene.initial_conditions()
-    fields = {"position": ics.x, "velocity": ics.v}
-    assert setup.scene.measures({**fields}, 0.0)["l1_vphi"] < 1e-14
+    # the measure sees a 10% faster vortex: l1_vphi = 0.1 mean |v_phi| over r < 0.4
+    r = np.sqrt(((ics.x - 0.5) ** 2).sum(axis=1))
+    fast = setup.scene.measures({"position": ics.x, "velocity": 1.1 * ics.v}, 0.0)["l1_vphi"]
+    assert fast == pytest.approx(0.1 * gresho_vphi(r[r < 0.4]).mean(), rel=1e-12)
 
 
 def test_ssph_l1_vphi_improves_with_resolution():
@@ -42,8 +44,9 @@ def test_ssph_l1_vphi_improves_with_resolution():
     assert fine[4]["l1_vphi"] < 0.175             # measured 0.1626
     assert fine[4]["l1_vphi"] < 0.92 * coarse[4]["l1_vphi"]
     assert fine[4]["l1_vphi_all"] < coarse[4]["l1_vphi_all"]
-    series = np.array(fine[1].measures["l1_vphi"])
-    assert series[0] < 1e-14 and np.all(series[1:] > 0)
+    # at half time too (snapshots every 0.1): measured 0.0943 against 0.1219 (ratio 0.77)
+    assert fine[1].times[5] == pytest.approx(0.5)
+    assert fine[1].measures["l1_vphi"][5] < 0.85 * coarse[1].measures["l1_vphi"][5]
 
 
 @pytest.mark.slow

@@ -1,16 +1,16 @@
 """Impact of two Tillotson granite blocks (2D, SI): conservation, no interpenetration, refusals.
 
 Measured (2026-12, ssph, M4 eta 1.2, 40 particles per metre: 1600 + 400, t_end 6e-4 s = three
-sound crossings of the small block, 509 steps, ~3 s):
-  momentum drift |P - P0| / sum m|v0|   <= 8.5e-15 (round-off over 2000 particles)
+sound crossings of the small block, 512 steps, ~3 s):
+  momentum drift |P - P0| / sum m|v0|   <= 8.7e-15 (round-off over 2000 particles)
   energy drift |E - E0| / E0            9.5e-5 at t_end (max 1.07e-4)
   peak pressure                          12.0 GPa (impedance match: rho0 (c0 + s up) up ~ 10 GPa)
   least distance between the bodies     3 dx at t = 0, 0.66-0.75 dx while the shock crosses, 0.19 dx
                                          at 2.1e-4 s (a pair in the ejecta spray at the contact's
                                          edge, where p = 0), 0.6 dx at t_end (20 snapshots; with
                                          10 snapshots the step sequence differs and it ends at 0.05)
-  particles with most neighbours in the other body: 0 at t = 0, 0.7% at 2.4e-4 s, 2.0% at t_end
-                                         (40 particles, in the jets along the contact edges)
+  particles with most neighbours in the other body: 0 at t = 0, 0.7% at 2.4e-4 s, 2.1% at t_end
+                                         (42 particles, in the jets along the contact edges)
 With tension kept (eos.p_min=null) ssph stops at step 1 (u <= 0, see the scene's docstring).
 """
 import numpy as np
@@ -22,7 +22,7 @@ from sphflow.run import build
 
 from .conftest import run_one_thread
 
-MIXED_MAX = 0.03    # measured 0.020
+MIXED_MAX = 0.03    # measured 0.021
 
 
 def impact(*overrides):
@@ -33,11 +33,11 @@ def test_ssph_runs_and_conserves():
     setup, buffer, status, info, errors = impact()
     assert status == "completed"
     drift = np.array(buffer.measures["momentum_drift"])
-    assert drift.max() < 1e-13                                  # round-off: measured 8.5e-15
+    assert drift.max() < 2.5e-14                                # round-off: measured 8.7e-15
     momentum = np.array(buffer.momentum)
     scale = setup.scene.momentum_scale
-    assert np.abs(momentum - momentum[0]).max() < 1e-13 * scale
-    assert errors["energy_drift"] < 2.5e-4                      # measured 9.8e-5
+    assert np.abs(momentum - momentum[0]).max() < 3e-14 * scale   # measured 1.0e-14
+    assert errors["energy_drift"] < 2.5e-4                      # measured 9.5e-5
     assert max(buffer.measures["energy_drift"]) < 2.5e-4        # measured max 1.1e-4
     assert 8e9 < errors["max_pressure_max"] < 16e9              # measured 12.0 GPa
 

@@ -5,7 +5,7 @@ Measured (2026-12, M4 eta 1.2, alpha 0.8 + Balsara, square lattice cut to a disc
   n 50, radius 1, t 0.6 (default) ssph    14.95 (-6.6%)      0.61         +8.0%
                                   disph   16.66 (+4.1%)      0.80         +17%
   n 40, radius 0.75, t 0.45       ssph    14.11 (-11.8%)     0.45         +12%
-                                  disph   15.97 (-0.2%)      0.58         +15%
+                                  disph   15.98 (-0.1%)      0.58         +15%
 The shock radius is where the binned profile crosses 10 (halfway between 16 and the pre-shock
 4 at R_s): the smeared shock and the pre-shock compression rho = 1 + t / r put it 8-17% outside
 t / 3.  The centre shows the wall-heating dip (rho there well below 16).
@@ -41,10 +41,10 @@ def test_initial_state_and_exact_solution():
         build(compose(["+experiment=noh", "scene.radius=0.7"]))
 
 
-def test_post_shock_density_within_10_percent():
+def test_disph_post_shock_density_shock_radius_and_energy():
     setup, buffer, status, info, errors = noh("scheme=disph", *SMALL)
     assert status == "completed"
-    assert abs(errors["post_shock_density_error"]) < 0.10          # measured -0.2%
+    assert abs(errors["post_shock_density_error"]) < 0.0045        # measured -0.15% (15.976)
     assert errors["central_density_ratio"] < 0.8                   # measured 0.58: wall heating
     assert 0.0 < errors["shock_radius_error"] < 0.25               # measured +15%
     radius = np.array(buffer.measures["shock_radius"])
@@ -52,7 +52,7 @@ def test_post_shock_density_within_10_percent():
     late = t >= 0.2
     np.testing.assert_allclose(radius[late], t[late] / 3.0, rtol=0.3)   # R_s = t / 3, smeared
     energy = np.array(buffer.energy)
-    assert abs(energy[-1] - energy[0]) / energy[0] < 1e-3
+    assert abs(energy[-1] - energy[0]) / energy[0] < 3e-4        # measured 1.0e-4
 
 
 @pytest.mark.slow

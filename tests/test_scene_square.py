@@ -12,7 +12,7 @@ the square / max |v| / c_s / max |p - p0| / p0:
   equal_mass     2    0.938 / 0.029 / 0.40  0.772 / 0.23 / 0.46          -
 
 vsph (Wendland C2 eta 1.3, cg; with M4 its volumes go negative): equal_spacing t = 0.5:
-1.000 / 1.4e-12 / 0.0105; t = 2: 1.000 / 0.050 / 0.091 (round-off grows from t ~ 1.4 on);
+1.000 / 2.4e-12 / 0.0105; t = 2: 1.000 / 0.050 / 0.091 (round-off grows from t ~ 1.4 on);
 equal_mass: "failed: V <= 0" at t = 0.66 (0.941 inside at t = 0.6).
 
 The default lattice is equal_spacing, SWIFT's own set-up (SquareTest_2D/run.sh builds 128^2 particles
@@ -60,17 +60,19 @@ def test_lattices():
 
 
 def test_density_independent_schemes_keep_the_square():
-    """equal_spacing, t = 0.5 (4096 particles, ~4-7 s each)."""
+    """equal_spacing, t = 0.5 (4096 particles, ~2-4 s each)."""
     runs = {s: square(f"scheme={s}", "scene.lattice=equal_spacing", "run.t_end=0.5")
             for s in ("ssph", "disph", "zsph")}
     for scheme in ("disph", "zsph"):
         errors = runs[scheme][4]
         assert runs[scheme][2] == "completed"
         assert errors["fraction_inside"] == 1.0
-        assert errors["max_mach"] < 1e-10 and errors["pressure_blip"] < 1e-3
+        assert errors["max_mach"] < 3e-14                      # measured 9.7e-15 / 1.0e-14: round-off
+        assert errors["pressure_blip"] < 3e-4                   # measured 2.449e-4: the lattice sum's error
     vsph = square(*VSPH, "scene.lattice=equal_spacing", "run.t_end=0.5")
     assert vsph[2] == "completed"
-    assert vsph[4]["fraction_inside"] == 1.0 and vsph[4]["max_mach"] < 1e-10
+    assert vsph[4]["fraction_inside"] == 1.0
+    assert vsph[4]["max_mach"] < 7e-12                          # measured 2.4e-12: round-off, x3 per 0.05 since t 0.35
     assert vsph[4]["pressure_blip"] < 0.02                      # measured 0.0105
     ssph = runs["ssph"][4]
     assert ssph["fraction_inside"] < 0.97                        # measured 0.953

@@ -1,10 +1,12 @@
 """Sod shock tube: conservation, L1 against the exact solution, convergence, SWIFT's bar.
 
-Pinned values (measured 2026-12, M4, eta 1.07, alpha 0.8, beta 3, gamma 1.4):
+Measured L1(rho) (M4, eta 1.07, alpha 0.8, beta 3, gamma 1.4):
   n_left        100       200       400       800      order
-  ssph   rho  1.636e-2  8.639e-3  4.487e-3  2.261e-3   0.95
-  disph  rho  1.749e-2  9.529e-3  4.858e-3  2.425e-3   0.95
-Thresholds carry a ~7% margin.  A new scheme needs its own row (AthenaK-style pinning).
+  ssph   rho  1.630e-2  8.612e-3  4.474e-3  2.254e-3   0.95
+  disph  rho  1.743e-2  9.498e-3  4.843e-3  2.418e-3   0.95
+Pinned: L1(rho) at 400 (L1_DENSITY_400, 7% above the measured), L1(p) at 400 (1.25 x that pin,
+12% above the measured 5.37e-3 / 5.78e-3), the order (>= 0.8), and SWIFT's L1 on its set-up
+(SWIFT_BAR: SWIFT's own values, not ours).  A new scheme needs its own row (AthenaK-style pinning).
 """
 import numpy as np
 import pytest
@@ -14,7 +16,7 @@ from sphflow.registry import SCHEMES
 from .conftest import relative_change, run_case
 
 SOD_SCHEMES = [name for name in SCHEMES.names() if name in ("ssph", "disph")]
-L1_DENSITY_400 = {"ssph": 4.8e-3, "disph": 5.2e-3}
+L1_DENSITY_400 = {"ssph": 4.8e-3, "disph": 5.2e-3}   # measured 4.474e-3, 4.843e-3
 SWIFT_BAR = {"ssph": 1.93e-3, "disph": 2.38e-3}   # SWIFT minimal / pressure-energy, REFERENCES.md
 
 
@@ -29,14 +31,14 @@ def test_sod_conserves_momentum_and_energy(scheme):
     momentum = np.abs(np.array(buffer.momentum)).max()
     mass_velocity_scale = setup.hydro.p.m.sum() * 1.0
     assert momentum < 1e-14 * mass_velocity_scale * setup.hydro.p.n ** 0.5   # round-off
-    assert relative_change(buffer.energy) < 1e-4   # measured 8e-6 (issue asks 1e-3)
+    assert relative_change(buffer.energy) < 2e-5   # measured 7.5e-6 ssph, 7.3e-6 disph (issue asks 1e-3)
 
 
 @pytest.mark.parametrize("scheme", SOD_SCHEMES)
 def test_sod_l1_density_at_400(scheme):
     errors = sod(f"scheme={scheme}", "scene.n_left=400")[4]
     assert errors["l1_density"] < L1_DENSITY_400[scheme]
-    assert errors["l1_pressure"] < 1.25 * L1_DENSITY_400[scheme]   # measured 5.4e-3 / 5.8e-3
+    assert errors["l1_pressure"] < 1.25 * L1_DENSITY_400[scheme]   # measured 5.37e-3 / 5.78e-3
 
 
 @pytest.mark.parametrize("scheme", SOD_SCHEMES)
@@ -52,7 +54,7 @@ def test_sod_converges_at_first_order(scheme):
 def test_sod_reaches_swift_accuracy(scheme):
     """SWIFT's Sod set-up: gamma 5/3, periodic [0, 2], 800 per unit length, t = 0.2.
 
-    Measured: ssph 1.915e-3 (SWIFT minimal 1.93e-3), disph 2.106e-3 (SWIFT P-E 2.38e-3).
+    Measured: ssph 1.909e-3 (SWIFT minimal 1.93e-3), disph 2.100e-3 (SWIFT P-E 2.38e-3).
     """
     errors = sod(f"scheme={scheme}", "scene.n_left=800", "eos.gamma=1.6666666666666667")[4]
     assert errors["l1_density"] <= SWIFT_BAR[scheme]

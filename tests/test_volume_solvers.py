@@ -466,3 +466,19 @@ def test_residual_is_the_max_norm():
     P = PROBLEMS["1d_perturbed"]()
     v = np.random.default_rng(5).uniform(0.5, 1.5, P.n) / P.n
     assert residual(P.A, v, P.b) == pytest.approx(np.abs(P.A @ v - P.b).max(), rel=1e-14)
+
+
+def test_multigrid_is_reproducible_and_leaves_the_random_stream_alone():
+    """pyamg draws its spectral-radius start vectors from np.random; the solver seeds and restores
+    it, so two solves agree bit for bit (unseeded: 5e-11 apart) and the caller's stream goes on."""
+    from sphflow.volume.multigrid import Multigrid, MultigridConfig
+
+    problem = lattice(40, 2, 0.2)
+    solver = Multigrid(MultigridConfig())
+    np.random.seed(5)
+    expected_next = np.random.rand()
+    np.random.seed(5)
+    first = solver.solve(problem, np.ones(problem.n)).v
+    assert np.random.rand() == expected_next
+    second = solver.solve(problem, np.ones(problem.n)).v
+    assert np.array_equal(first, second)

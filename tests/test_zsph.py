@@ -1,7 +1,7 @@
 """zsph (y = p^alpha): the Z correction's convergence, the alpha = 1 limit, Sod accuracy.
 
 Measured (Sod, gamma 1.4, n_left 400): density L1 disph 4.843e-3; zsph alpha 1 / 0.5 / 0.25 /
-0.1: 4.63e-3 / 4.45e-3 / 4.49e-3 / 4.49e-3 (pair force form (22), Newton correction).
+0.1: 4.63e-3 / 4.46e-3 / 4.50e-3 / 4.51e-3 (pair force form (22), Newton correction).
 """
 import numpy as np
 import pytest
@@ -46,7 +46,8 @@ def test_plain_correction_amplifies_smooth_modes_by_1_minus_1_over_alpha(alpha):
     z0 = exact * np.exp(1e-6 * np.sin(2 * np.pi * x))     # a smooth mode, linear regime
     hist = correct(A, z0, log_f, slope, "plain", alpha=alpha, max_iter=4, tol=0.0).history
     factor = hist[3] / hist[2]
-    assert factor == pytest.approx(abs(1 - 1 / alpha), rel=0.1)   # measured to 3 digits
+    # measured 2.35e-4 below it at both alphas (the sine is smooth, not the constant mode)
+    assert factor == pytest.approx(abs(1 - 1 / alpha), rel=7e-4)
     assert (factor > 1) == (alpha < 0.5)
 
 

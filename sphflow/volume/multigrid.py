@@ -40,6 +40,9 @@ class _Stop(Exception):
     """Raised from the callback once the max-norm target is met (or on divergence)."""
 
 
+RANDOM_SEED = 20261213   # pyamg's start vectors (_hierarchy)
+
+
 @SOLVERS.register("multigrid", MultigridConfig)
 class Multigrid(VolumeSolver):
     """pyamg AMG, preconditioner or solver (see the module docstring)."""
@@ -55,9 +58,17 @@ class Multigrid(VolumeSolver):
     def _hierarchy(self, A):
         import pyamg
 
-        if self.cfg.method == "smoothed_aggregation":
-            return pyamg.smoothed_aggregation_solver(A)
-        return pyamg.ruge_stuben_solver(A)
+        # pyamg's spectral-radius estimates start from np.random vectors: with the global state
+        # unseeded, two identical runs differed by 5e-11; a fixed seed, restored afterwards,
+        # makes a run reproducible without touching the caller's random stream
+        state = np.random.get_state()
+        np.random.seed(RANDOM_SEED)
+        try:
+            if self.cfg.method == "smoothed_aggregation":
+                return pyamg.smoothed_aggregation_solver(A)
+            return pyamg.ruge_stuben_solver(A)
+        finally:
+            np.random.set_state(state)
 
     def solve(self, problem, v0):
         import scipy.sparse.linalg as spla
