@@ -29,6 +29,9 @@ STAGES = [
     ("sphflow.engine.loops", "kick_drift"), ("sphflow.engine.loops", "kick"),
     ("sphflow.schemes.vsph", "kernel_matrix"), ("sphflow.volume.redblack", "schedule"),
     ("sphflow.volume.redblack", "redblack_sweeps"), ("sphflow.volume._base", "sweep_setup"),
+    # the solvers that import sweep_setup at module level hold their own reference to it
+    ("sphflow.volume.redblack", "sweep_setup"), ("sphflow.volume.sor", "sweep_setup"),
+    ("sphflow.volume.jacobi", "sweep_setup"),
 ]
 INSIDE_CORRECT = {"kernel_matrix", "schedule", "redblack_sweeps", "sweep_setup"}
 

@@ -1,4 +1,5 @@
 """Every registered plug-in has its config file, composes, and runs: a new one is tested on arrival."""
+import functools
 import math
 import os
 
@@ -147,8 +148,9 @@ def test_every_kernel_runs_sod(name):
 # max |v| / c_s after three steps of the block at rest (measured: none 0.147, the uncorrected
 # surface volumes start the block breathing; offset 0.027; harmonic 1.26e-3), 2x
 SURFACE_SPEED = {"none": 0.3, "offset": 0.055, "harmonic": 2.5e-3}
-# |V - V_cg| / max V_cg after three steps: the converged solvers stop at max |A V - b| <= tol = 1e-8
-# (measured at most 5e-13); evolve integrates V and stops after its sweeps (measured 6.9e-10), 3x
+# |V - V_cg| / max V_cg after three steps: the issue's bar for the converged solvers is agreement
+# within their tol = 1e-8 (measured at most 5e-13: each stops at max |A V - b| <= 1e-8 from a warm
+# start, most far below it); evolve integrates V and stops after its sweeps (measured 6.9e-10), 3x
 SOLVER_VOLUME = {"evolve": 2e-9}
 
 
@@ -174,9 +176,16 @@ def test_every_volume_solver_runs_the_block(name):
     setup = block("solver", name)
     if not getattr(setup.hydro.scheme.solver, "integrates_volume", False):
         assert setup.hydro.scheme.diagnostics()["solver_converged"] == 1
-    reference = block("solver", "cg").hydro.p.in_label_order("vol")
+    if name == "cg":
+        return                                    # the reference itself
+    reference = cg_block_volumes()
     volume = setup.hydro.p.in_label_order("vol")
     assert np.abs(volume - reference).max() < SOLVER_VOLUME.get(name, 1e-8) * reference.max()
+
+
+@functools.lru_cache(maxsize=None)
+def cg_block_volumes():
+    return block("solver", "cg").hydro.p.in_label_order("vol")
 
 
 # error measures that are NaN at t = 0 by design: no shock yet (noh, sedov divide by the exact

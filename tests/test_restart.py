@@ -44,6 +44,33 @@ def test_restart_reaches_the_uninterrupted_final_state(tmp_path, scheme):
         assert b.attrs["l1_density"] == pytest.approx(a.attrs["l1_density"], rel=1e-8)
 
 
+def _cut_after(full_dir, cut_dir, kept):
+    """A run "killed" after its `kept`-th snapshot: those snapshots, and a half-written next one."""
+    os.makedirs(cut_dir / "snapshots")
+    for path in sorted(glob.glob(str(full_dir / "snapshots" / "*.nc")))[:kept]:
+        shutil.copy(path, cut_dir / "snapshots")
+    (cut_dir / "snapshots" / f"snapshot_{kept:05d}.nc.tmp").write_bytes(b"half a file")
+
+
+def test_restart_keeps_the_surface_calibration(tmp_path):
+    """surface.calibrate's factors belong to the particles of the start (particles.extra): a
+    restart reads them back instead of calibrating the resumed state, so it reaches the
+    uninterrupted run's state.  (Dropped at the restart, they are recalibrated on the moved
+    block, which has no row deeper than the ramp left: that run stops with "surface.calibrate
+    needs rows with chi = 0" at its first step; p0 > 0 makes the block move before the cut.)"""
+    overrides = ["+experiment=surface_block", "scene.n_per_side=16", "scene.p0=1e5", "scene.crossings=1",
+                 "surface=offset", "surface.mode=coupled", "surface.calibrate=true", "surface.delta_min=0",
+                 "run.n_snapshots=8", "output.plot=false"]
+    full = run_experiment(compose(overrides + ["output.keep_snapshots=true"]), str(tmp_path / "full"))
+    _cut_after(tmp_path / "full", tmp_path / "cut", 4)
+    resumed = run_experiment(compose(overrides + ["run.restart=true"]), str(tmp_path / "cut"))
+    with xr.open_dataset(full["dataset"]) as a, xr.open_dataset(resumed["dataset"]) as b:
+        assert b.attrs["status"] == "completed" and b.attrs["n_steps"] == a.attrs["n_steps"]
+        assert float(np.abs(a.velocity).max()) > 0.04          # measured 0.087 m/s: it moves
+        for name in ("position", "velocity", "volume"):
+            assert np.abs(b[name] - a[name]).max() <= 1e-6 * np.abs(a[name]).max(), name
+
+
 def test_sigkill_leaves_readable_snapshots_and_restart_completes(tmp_path):
     args = [sys.executable, "-m", "sphflow", "+experiment=sod", "scene.n_left=1600", "run.n_snapshots=40",
             "output.plot=false", f"hydra.run.dir={tmp_path}"]

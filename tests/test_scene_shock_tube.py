@@ -137,7 +137,7 @@ def test_l1_errors_fall_with_resolution(preset, scheme):
     for key in ("l1_density", "l1_pressure", "l1_velocity"):
         ratio = fine[4][key] / coarse[4][key]
         slow = SLOW_RATIOS.get((preset, scheme, key))
-        assert ratio < (0.8 if slow is None else 1.05 * slow), key     # measured 0.37-0.71
+        assert ratio < (0.8 if slow is None else min(1.0, 1.05 * slow)), key     # measured 0.37-0.71
     assert fine[4]["l1_density"] < 1.1 * L1_DENSITY_200[(preset, scheme)]
 
 

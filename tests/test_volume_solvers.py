@@ -475,10 +475,14 @@ def test_multigrid_is_reproducible_and_leaves_the_random_stream_alone():
 
     problem = lattice(40, 2, 0.2)
     solver = Multigrid(MultigridConfig())
-    np.random.seed(5)
-    expected_next = np.random.rand()
-    np.random.seed(5)
-    first = solver.solve(problem, np.ones(problem.n)).v
-    assert np.random.rand() == expected_next
-    second = solver.solve(problem, np.ones(problem.n)).v
-    assert np.array_equal(first, second)
+    caller = np.random.get_state()
+    try:
+        np.random.seed(5)
+        expected_next = np.random.rand()
+        np.random.seed(5)
+        first = solver.solve(problem, np.ones(problem.n)).v
+        assert np.random.rand() == expected_next
+        second = solver.solve(problem, np.ones(problem.n)).v
+        assert np.array_equal(first, second)
+    finally:
+        np.random.set_state(caller)              # the next tests' stream, as it was

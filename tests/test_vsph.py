@@ -138,19 +138,26 @@ def test_surface_block_offset_is_unstable_from_an_exact_start():
     assert 1.5 < growth < 1.95                                              # measured 1.71 per crossing
 
 
-def test_surface_calibrate_needs_an_interior():
-    """calibrate's V_ref is the volume of the rows with chi = 0; with none the run stops with the reason."""
-    from sphflow.errors import RunFailure
+def test_surface_calibrate_needs_an_interior_and_a_mode_it_can_make_exact():
+    """calibrate's V_ref is the volume of the rows with chi = 0; with none the run stops with the
+    reason.  Only rhs, and coupled with every truncated row blended, can be started exactly: the
+    other settings are refused at build (blend keeps the solve's layered V below the ramp)."""
+    from sphflow.errors import ConfigError, RunFailure
     from sphflow.surface.offset import OffsetSurface, OffsetSurfaceConfig
 
-    surface = OffsetSurface(OffsetSurfaceConfig(mode="coupled", calibrate=True))
+    for bad in (dict(mode="blend"), dict(mode="coupled"), dict(mode="coupled", delta_min=0.0, blend_depth=0.5)):
+        with pytest.raises(ConfigError, match="surface.calibrate makes an exact start only"):
+            OffsetSurface(OffsetSurfaceConfig(calibrate=True, **bad))
+    surface = OffsetSurface(OffsetSurfaceConfig(mode="coupled", calibrate=True, delta_min=0.0))
     ones = np.ones(4)
     with pytest.raises(RunFailure, match="surface.calibrate needs rows with chi = 0"):
-        surface._calibration(ones, ones, np.full(4, 0.5), ones)
-    factor = surface._calibration(np.array([2.0, 2.0, 1.5]), np.array([1.0, 1.0, 0.25]),
-                                  np.array([0.0, 0.0, 0.5]), ones)
+        surface._calibration(ones, ones, np.full(4, 0.5))
+    factor = surface._calibration(np.array([2.0, 2.0, 1.5]), np.array([1.0, 1.0, 0.25]), np.array([0.0, 0.0, 0.5]))
     # V_ref = 1 / 2; the coupled row 0.5 (1.5 V - Gamma') + 0.5 (1.5 V - 1) = 0 at V = 1/2: Gamma' = 0.5 = 2 x 0.25
     assert factor == pytest.approx([1.0, 1.0, 2.0])
+    rhs = OffsetSurface(OffsetSurfaceConfig(mode="rhs", calibrate=True))
+    assert rhs._calibration(np.array([2.0, 2.0, 1.5]), np.array([1.0, 1.0, 0.25]),
+                            np.array([0.0, 0.0, 0.5])) == pytest.approx([1.0, 1.0, 3.0])   # A (1/2) = 0.75 = 3 x 0.25
 
 
 def test_surface_block_harmonic_stays_put_over_ten_crossings():

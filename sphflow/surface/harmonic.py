@@ -72,7 +72,7 @@ class HarmonicSurface:
     def measure(self, hydro):
         return offset_measure(hydro)
 
-    def target(self, hydro, wsum, offset):
+    def target(self, hydro, wsum, offset, A):
         return None        # the solver's A V = 1 is the warm start of the surface system
 
     def chi(self, hydro, offset):

@@ -21,7 +21,7 @@ class NoSurface:
         """Kernel sums the treatment needs (none)."""
         return None, None
 
-    def target(self, hydro, wsum, offset):
+    def target(self, hydro, wsum, offset, A):
         """Right-hand side b of A V = b (None: b = 1)."""
         return None
 

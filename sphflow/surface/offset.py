@@ -19,15 +19,18 @@ depth s below a planar surface, so it can be inverted for s:
                   (mode=blend rewrites the outer V after the solve and leaves them as they
                   were); the same blended-row solve as surface=harmonic, with the offset's
                   coverage in place of harmonic's kernel-mean condition.
-`calibrate=true` (an experiment, any mode): at the first step each row's Gamma_i is scaled by
-the factor f_i that makes V = V_ref (the interior volume, the median of 1 / sum_j W over the
-rows with chi = 0: exact on a uniform lattice) solve the row of the mode's system on the
-start's positions: rhs: Gamma'_i = V_ref sum_j W_ij; blend: Gamma'_i = sum_j W_ij (V_ref -
-(1 - chi_i) V_solve,i) / chi_i; coupled: Gamma'_i = (V_ref sum_j W_ij - (1 - chi_i)) / chi_i.
-f_i = Gamma'_i / Gamma_i then travels with the particle (and into restarts).  A uniform start
-at rest is then an exact equilibrium, so whatever motion follows grows out of round-off
-through the treatment's own feedback (positions -> delta -> Gamma -> V -> pressure): it asks
-whether the offset's failure is its start-up error or an instability (tests/test_vsph.py).
+`calibrate=true` (an experiment; mode=rhs, or mode=coupled with delta_min = 0 and blend_depth
+>= 1, so that every row within a support of the surface is a blended one): at the first step
+each row's Gamma_i is scaled by the factor f_i that makes V = V_ref (the interior volume, the
+median of 1 / d_i over the rows with chi = 0, d_i = sum_j A_ij: exact on a uniform lattice)
+solve the row of the mode's system on the start's positions: rhs: Gamma'_i = V_ref d_i;
+coupled: Gamma'_i = (V_ref d_i - (1 - chi_i)) / chi_i (the row of solve_surface_rows with
+mean_weight 0, anchor 1).  f_i = Gamma'_i / Gamma_i then travels with the particle (and into
+restarts).  A uniform start at rest is then an exact equilibrium, so whatever motion follows
+grows out of round-off through the treatment's own feedback (positions -> delta -> Gamma -> V
+-> pressure): it asks whether the offset's failure is its start-up error or an instability
+(tests/test_vsph.py).  mode=blend cannot be calibrated so (its rows with chi = 0 keep the
+solve's layered V) and is refused, as are the settings that leave truncated rows unblended.
 Ruiz-Bonilla et al. 2022 and REMIX (Sandnes et al. 2025) use the same offset as a switch.
 """
 from dataclasses import dataclass
@@ -132,6 +135,11 @@ class OffsetSurface:
             raise ConfigError(f"surface.table must be lattice or continuum, got {cfg.table!r}")
         if not cfg.blend_depth > 0 or cfg.delta_min < 0:
             raise ConfigError("surface.blend_depth must be > 0 and surface.delta_min >= 0")
+        if cfg.calibrate and not (cfg.mode == "rhs" or (cfg.mode == "coupled" and cfg.delta_min == 0
+                                                         and cfg.blend_depth >= 1)):
+            raise ConfigError("surface.calibrate makes an exact start only with surface.mode=rhs, or "
+                              "mode=coupled with surface.delta_min=0 and surface.blend_depth >= 1 "
+                              f"(got mode={cfg.mode}, delta_min={cfg.delta_min}, blend_depth={cfg.blend_depth})")
 
     def prepare(self, hydro):
         kid, dim = hydro.params.kernel_id, hydro.p.dim
@@ -151,7 +159,7 @@ class OffsetSurface:
     def measure(self, hydro):
         return offset_measure(hydro)
 
-    def _coverage(self, hydro, wsum, offset, v=None):
+    def _coverage(self, hydro, wsum, offset, A):
         """(Gamma_i, chi_i): each row's coverage (calibrated with `calibrate`) and blend weight."""
         d, depth = self._depth(hydro, offset)
         gamma = np.interp(depth, self.s, self.gamma)
@@ -161,35 +169,32 @@ class OffsetSurface:
         if self.cfg.calibrate:
             extra = hydro.p.extra
             if CALIBRATION not in extra:
-                extra[CALIBRATION] = self._calibration(wsum, gamma, chi, v)
+                extra[CALIBRATION] = self._calibration(np.asarray(A.sum(axis=1)).ravel(), gamma, chi)
             gamma = gamma * extra[CALIBRATION]
         return gamma, chi
 
-    def _calibration(self, wsum, gamma, chi, v):
-        """f_i = Gamma'_i / Gamma_i, Gamma'_i the coverage for which V = V_ref solves row i (docstring)."""
+    def _calibration(self, rowsum, gamma, chi):
+        """f_i = Gamma'_i / Gamma_i, Gamma'_i the coverage for which V = V_ref solves row i
+        (docstring); rowsum: d_i = sum_j A_ij of the solve's (symmetrised) matrix."""
         interior = chi == 0.0
-        v_ref = float(np.median(1.0 / wsum[interior])) if interior.any() else 0.0
+        v_ref = float(np.median(1.0 / rowsum[interior])) if interior.any() else 0.0
         if not v_ref > 0.0:
             raise RunFailure("surface.calibrate needs rows with chi = 0 (an interior) at the start")
         if self.cfg.mode == "rhs":
-            return v_ref * wsum / gamma
+            return v_ref * rowsum / gamma
         rows = chi > 0.0
         c = np.where(rows, chi, 1.0)
-        if self.cfg.mode == "blend":
-            wanted = wsum * (v_ref - (1.0 - c) * v) / c
-        else:
-            wanted = (v_ref * wsum - (1.0 - c)) / c
-        return np.where(rows, wanted / gamma, 1.0)
+        return np.where(rows, (v_ref * rowsum - (1.0 - c)) / c / gamma, 1.0)
 
-    def target(self, hydro, wsum, offset):
+    def target(self, hydro, wsum, offset, A):
         if self.cfg.mode != "rhs":
             return None
-        return self._coverage(hydro, wsum, offset)[0]
+        return self._coverage(hydro, wsum, offset, A)[0]
 
     def blend(self, hydro, v, wsum, offset, A):
         if self.cfg.mode == "rhs":
             return v
-        gamma, chi = self._coverage(hydro, wsum, offset, v)
+        gamma, chi = self._coverage(hydro, wsum, offset, A)
         if self.cfg.mode == "blend":
             return (1.0 - chi) * v + chi * gamma / wsum
         if not chi.any():
