@@ -57,7 +57,7 @@ def test_y_of_p_refuses_an_initial_state_without_pressure():
 def test_sod_refuses_an_eos_without_an_exact_riemann_solution():
     """Tillotson has no exact Riemann solver here: refused at build, not an AttributeError at the
     first error evaluation (found by running a Tillotson tube)."""
-    with pytest.raises(ConfigError, match="eos tillotson has none"):
+    with pytest.raises(ConfigError, match="scene sod's exact Riemann solution needs eos=ideal or stiffened, got eos=tillotson"):
         build(compose(["+experiment=stiffened_tube", "eos=tillotson", "scheme=ssph",
                        "scene.left=[3000,0,1e10]", "scene.right=[2680,0,1e6]"]))
 
@@ -89,6 +89,16 @@ def test_h_outgrowing_a_periodic_box_is_a_recorded_failure():
     assert status.startswith("failed: periodic box of length 2 is too small for smoothing length")
     with pytest.raises(ConfigError, match="too short for h"):
         build(compose(["+experiment=sod", "scene.n_left=100", "scene.right=[0.08,0,0.1]", "kernel.eta=5"]))
+
+
+@pytest.mark.parametrize("experiment, message", [
+    ("shock_tube", "scene shock_tube's exact solution needs eos=ideal, got eos=stiffened"),
+    ("noh", "scene noh's exact solution (post-shock density 16) needs eos=ideal, got eos=stiffened"),
+    ("sedov", "scene sedov's similarity solution needs eos=ideal, got eos=stiffened"),
+])
+def test_scenes_with_an_ideal_gas_reference_refuse_another_eos(experiment, message):
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        build(compose([f"+experiment={experiment}", "eos=stiffened", "scheme=ssph"]))
 
 
 @pytest.mark.parametrize("experiment, eos, units", [

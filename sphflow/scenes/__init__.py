@@ -31,6 +31,14 @@ class Scene:
         self.kernel_id = None    # set by run.build before initial_conditions (attach_kernel)
         self.eta = None
 
+    def require_eos(self, eos, allowed, reference):
+        """Refuse at build an EOS the scene's `reference` solution is not known for."""
+        if eos.name not in allowed:
+            from ..errors import ConfigError
+
+            raise ConfigError(f"scene {self.cfg.name}'s {reference} needs eos={' or '.join(allowed)}, "
+                              f"got eos={eos.name}")
+
     def attach_kernel(self, kernel_id, eta):
         """The run's kernel and eta = h / dx, for scenes whose initial state depends on the
         discrete kernel sums (surface_block: its mass per particle)."""

@@ -69,7 +69,8 @@ class Noh(Scene):
             raise ConfigError(f"scene.n_per_length must be >= 8, got {cfg.n_per_length}")
         if not (cfg.radius > 0 and cfg.p0 > 0 and cfg.t_end > 0):
             raise ConfigError("scene.radius, scene.p0 and scene.t_end must be > 0")
-        if eos.name != "ideal" or abs(eos.gamma - 5.0 / 3.0) > 1e-9:
+        self.require_eos(eos, ("ideal",), "exact solution (post-shock density 16)")
+        if abs(eos.gamma - 5.0 / 3.0) > 1e-9:
             raise ConfigError("scene noh's exact solution (post-shock density 16) needs eos=ideal with "
                               "eos.gamma=1.6666666666666667")
         self.dx = 1.0 / int(cfg.n_per_length)

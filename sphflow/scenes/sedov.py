@@ -130,8 +130,7 @@ class Sedov(Scene):
             raise ConfigError(f"scene.n_per_side must be >= 8, got {cfg.n_per_side}")
         if not (cfg.energy > 0 and cfg.rho0 > 0 and cfg.p0 > 0 and cfg.inject_radius > 0):
             raise ConfigError("scene.energy, rho0, p0 and inject_radius must be > 0")
-        if eos.name != "ideal":
-            raise ConfigError(f"scene sedov's similarity solution is for an ideal gas, got eos={eos.name}")
+        self.require_eos(eos, ("ideal",), "similarity solution")
         self.gamma = float(eos.gamma)
         self.solution = sedov_solution(self.gamma, self.dim)
         self._t_end = float(cfg.t_end) if cfg.t_end is not None else T_END[self.dim]

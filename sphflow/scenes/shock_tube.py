@@ -100,9 +100,8 @@ class ShockTube(Scene):
         if cfg.preset not in PRESETS and cfg.preset != "custom":
             raise ConfigError(f"scene.preset must be one of {', '.join(list(PRESETS) + ['custom'])}, "
                               f"got {cfg.preset!r}")
-        gamma = getattr(eos, "gamma", None)
-        if gamma is None or getattr(eos, "p_inf", 0.0) != 0.0 or eos.name != "ideal":
-            raise ConfigError(f"scene shock_tube needs eos=ideal (its exact solution), got eos={eos.name}")
+        self.require_eos(eos, ("ideal",), "exact solution")
+        gamma = eos.gamma
         if cfg.preset == "custom":
             if cfg.left is None or cfg.right is None or cfg.t_end is None:
                 raise ConfigError("scene.preset=custom needs scene.left, scene.right and scene.t_end")

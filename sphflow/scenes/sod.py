@@ -41,10 +41,8 @@ class Sod(Scene):
 
     def __init__(self, cfg, eos):
         super().__init__(cfg, eos)
-        if not hasattr(eos, "gamma"):
-            # the reference is the exact Riemann solution, known for an ideal and a stiffened gas
-            raise ConfigError(f"scene {cfg.name} compares with the exact Riemann solution of an ideal "
-                              f"or stiffened gas; eos {eos.name} has none")
+        # the exact Riemann solver knows an ideal and a stiffened gas (sphflow/exact/riemann.py)
+        self.require_eos(eos, ("ideal", "stiffened"), "exact Riemann solution")
         if cfg.n_left <= 0:
             raise ConfigError(f"scene.n_left must be a positive number of particles, got {cfg.n_left}")
         for side in ("left", "right"):
