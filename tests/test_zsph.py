@@ -65,6 +65,29 @@ def test_corrections_converge_for_every_alpha(method, alpha):
         assert result.iterations <= 8
 
 
+def test_banded_newton_takes_the_lu_where_j_is_soft(monkeypatch):
+    """1D (banded=True): where some slope s > SOFT_SLOPE (a stiffened gas: 0.45-0.9996) the Newton
+    step is solved by SuperLU, not GMRES, and gives GMRES's Z (measured 3.6e-11 apart at tol
+    1e-10, 6 iterations each); an ideal gas (s = 1 - 1/alpha < 0) keeps the GMRES path exactly."""
+    import scipy.sparse.linalg as spla
+
+    calls = []
+    gmres = spla.gmres
+    monkeypatch.setattr(spla, "gmres", lambda *a, **k: calls.append(1) or gmres(*a, **k))
+    A, x, U = lattice_problem(n=800, jitter=0.25, u_spread=0.3, seed=3)
+    s = np.random.default_rng(1).uniform(0.45, 0.999, U.size)
+    soft = (lambda y: np.log(U) + s * np.log(y), lambda y: s.copy())
+    z0 = U * np.exp(0.01 * np.sin(6 * np.pi * x))
+    lu = correct(A, z0, *soft, "newton", tol=1e-10, banded=True)
+    assert lu.converged and lu.iterations <= 8 and not calls
+    krylov = correct(A, z0, *soft, "newton", tol=1e-10)
+    assert krylov.converged and calls
+    assert np.abs(lu.z / krylov.z - 1).max() < 2e-10
+    log_f, slope = ideal_log_f(U, 0.5)
+    assert np.array_equal(correct(A, z0, log_f, slope, "newton", banded=True).z,
+                          correct(A, z0, log_f, slope, "newton").z)
+
+
 def test_plain_correction_diverges_below_one_half():
     A, x, U = lattice_problem(jitter=0.25, u_spread=0.3, seed=3)
     log_f, slope = ideal_log_f(U, 0.3)

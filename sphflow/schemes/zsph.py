@@ -105,7 +105,8 @@ class GeneralisedDISPH(Scheme):
         log_f, slope = self._log_f(ps)
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # a diverging plain update
             result = correct(A, ps.extra["z"], log_f, slope, method=cfg.correction, theta=cfg.theta,
-                             alpha=self.alpha, max_iter=cfg.max_iter, tol=cfg.tol, depth=cfg.anderson_depth)
+                             alpha=self.alpha, max_iter=cfg.max_iter, tol=cfg.tol, depth=cfg.anderson_depth,
+                             banded=ps.dim == 1)
         self._last = {"correction_iterations": result.iterations,
                       "correction_residual": result.residual,
                       "correction_converged": int(result.converged)}

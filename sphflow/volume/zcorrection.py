@@ -16,6 +16,13 @@ Written in log variables zeta = ln Z, with the map  F(zeta) = ln f(y(e^zeta), U)
             blast, alpha = 0.1).  A direct sparse LU
             (SuperLU) cost 0.4 s per solve on 4,032 particles in 2D (fill-in): 98% of a step,
             50x disph's; each GMRES iteration is one sparse mat-vec.
+            `banded` (1D, where J is banded and its LU has no fill-in): SuperLU instead of
+            GMRES where some s > SOFT_SLOPE.  M's smooth modes have eigenvalues near 1, so
+            J's are near 1 - s: for a stiffened gas s -> 1 (0.45-0.9996 on the water tube),
+            J is nearly singular on every smooth mode and GMRES took ~140 mat-vecs per step
+            (the tube at n_left 400: 31 s, 2.7 s with the LU); an ideal gas has s = 1 - 1/alpha
+            < 0 for alpha < 1, J's eigenvalues >= 1, and GMRES stays the cheaper (0.8 s
+            against 1.5 s with the LU on Sod n_left 400).
 
 A is the kernel matrix at fixed positions and h (engine.matrix), so each iteration is a
 sparse mat-vec; the residual is max_i |zeta_i - F_i| (a relative error of Z).
@@ -25,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 METHODS = ("plain", "relaxed", "anderson", "newton")
+SOFT_SLOPE = 0.5   # banded Newton: above this s, J's smooth modes are within 1/2 of singular: LU
 
 
 @dataclass
@@ -54,8 +62,15 @@ def _backtrack(A, log_f, zeta, step, norm0, halvings=8):
     return trial, (y if target is not None else None), target
 
 
+def _jacobian_matrix(A, z, s_over_y):
+    """J = I - diag(s / y) A diag(Z) as a CSC matrix (banded when A is: 1D)."""
+    import scipy.sparse as sp
+
+    return (sp.identity(A.shape[0], format="csr") - sp.diags(s_over_y) @ A @ sp.diags(z)).tocsc()
+
+
 def correct(A, z0, log_f, slope, method="relaxed", theta=None, alpha=1.0, max_iter=50,
-            tol=1e-8, depth=5, divergence=1e3):
+            tol=1e-8, depth=5, divergence=1e3, banded=False):
     """Iterate Z from z0 until max|ln Z - ln f(A Z)| <= tol.
 
     log_f(y) -> ln f per particle; slope(y) -> d ln f / d ln y (Newton only).
@@ -115,8 +130,11 @@ def correct(A, z0, log_f, slope, method="relaxed", theta=None, alpha=1.0, max_it
 
             import scipy.sparse.linalg as spla   # imported here: every plug-in module is imported at start-up
 
-            J = spla.LinearOperator(A.shape, matvec=jacobian, dtype=np.float64)
-            step, _ = spla.gmres(J, res_vec, rtol=min(0.1, residual), atol=0.0, restart=20, maxiter=10)
+            if banded and s_over_y.size and (s_over_y * y).max() > SOFT_SLOPE:
+                step = spla.spsolve(_jacobian_matrix(A, z, s_over_y), res_vec)
+            else:
+                J = spla.LinearOperator(A.shape, matvec=jacobian, dtype=np.float64)
+                step, _ = spla.gmres(J, res_vec, rtol=min(0.1, residual), atol=0.0, restart=20, maxiter=10)
             zeta, y_next, target_next = _backtrack(A, log_f, zeta, step,
                                                    float(np.sqrt(res_vec @ res_vec)))
             if y_next is not None:
