@@ -21,18 +21,22 @@ from .conftest import NEEDS_1D
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def _cut_after(full_dir, cut_dir, kept):
+    """A run "killed" after its `kept`-th snapshot: those snapshots, and a half-written next one."""
+    os.makedirs(cut_dir / "snapshots")
+    for path in sorted(glob.glob(str(full_dir / "snapshots" / "*.nc")))[:kept]:
+        shutil.copy(path, cut_dir / "snapshots")
+    (cut_dir / "snapshots" / f"snapshot_{kept:05d}.nc.tmp").write_bytes(b"half a file")
+
+
 @pytest.mark.parametrize("scheme", SCHEMES.names())
 def test_restart_reaches_the_uninterrupted_final_state(tmp_path, scheme):
     extra = list(NEEDS_1D.get(scheme, ()))
     overrides = ["+experiment=sod", "scene.n_left=200", f"scheme={scheme}", "run.n_snapshots=8",
                  "output.plot=false"] + extra
     full = run_experiment(compose(overrides + ["output.keep_snapshots=true"]), str(tmp_path / "full"))
-    # a run "killed" after its 4th snapshot, mid-way through writing the 5th
     cut = tmp_path / "cut"
-    os.makedirs(cut / "snapshots")
-    for path in sorted(glob.glob(str(tmp_path / "full" / "snapshots" / "*.nc")))[:4]:
-        shutil.copy(path, cut / "snapshots")
-    (cut / "snapshots" / "snapshot_00004.nc.tmp").write_bytes(b"half a file")
+    _cut_after(tmp_path / "full", cut, 4)      # "killed" after its 4th snapshot, writing the 5th
     resumed = run_experiment(compose(overrides + ["run.restart=true"]), str(cut))
     with xr.open_dataset(full["dataset"]) as a, xr.open_dataset(resumed["dataset"]) as b:
         assert a.sizes == b.sizes and b.attrs["status"] == "completed"
@@ -42,14 +46,6 @@ def test_restart_reaches_the_uninterrupted_final_state(tmp_path, scheme):
             # round-off: after a restart the particles are summed in another order
             assert np.abs(b[name] - a[name]).max() <= 1e-10 * np.abs(a[name]).max(), name
         assert b.attrs["l1_density"] == pytest.approx(a.attrs["l1_density"], rel=1e-8)
-
-
-def _cut_after(full_dir, cut_dir, kept):
-    """A run "killed" after its `kept`-th snapshot: those snapshots, and a half-written next one."""
-    os.makedirs(cut_dir / "snapshots")
-    for path in sorted(glob.glob(str(full_dir / "snapshots" / "*.nc")))[:kept]:
-        shutil.copy(path, cut_dir / "snapshots")
-    (cut_dir / "snapshots" / f"snapshot_{kept:05d}.nc.tmp").write_bytes(b"half a file")
 
 
 def test_restart_keeps_the_surface_calibration(tmp_path):

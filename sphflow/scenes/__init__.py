@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
+
 
 @dataclass
 class InitialConditions:
@@ -34,8 +36,6 @@ class Scene:
     def require_eos(self, eos, allowed, reference):
         """Refuse at build an EOS the scene's `reference` solution is not known for."""
         if eos.name not in allowed:
-            from ..errors import ConfigError
-
             raise ConfigError(f"scene {self.cfg.name}'s {reference} needs eos={' or '.join(allowed)}, "
                               f"got eos={eos.name}")
 

@@ -25,6 +25,17 @@ def relative_offset(offset, h):
     return np.sqrt((offset * offset).sum(axis=1)) / h
 
 
+def entry_rows(A):
+    """The row of every stored entry of a CSR matrix."""
+    return np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+
+
+def row_sums(A, rows=None):
+    """d_i = sum_j A_ij of a CSR matrix (empty rows give 0); `rows`: entry_rows(A) if known."""
+    rows = entry_rows(A) if rows is None else rows
+    return np.bincount(rows, weights=A.data, minlength=A.shape[0])
+
+
 def solve_surface_rows(A, v, chi, gamma, mean_weight, anchor, tol, max_iter, who):
     """Solve the blended system, each row i
 
@@ -37,9 +48,8 @@ def solve_surface_rows(A, v, chi, gamma, mean_weight, anchor, tol, max_iter, who
     import scipy.sparse as sp              # imported here: every plug-in module is imported at start-up
     import scipy.sparse.linalg as spla
 
-    n = A.shape[0]
-    rows = np.repeat(np.arange(n), np.diff(A.indptr))
-    rowsum = np.bincount(rows, weights=A.data, minlength=n)
+    rows = entry_rows(A)
+    rowsum = row_sums(A, rows)
     data = A.data * (1.0 - (1.0 + mean_weight) * chi)[rows]
     on_diagonal = A.indices == rows             # A holds every particle's own W(0)
     data[on_diagonal] += (chi * (mean_weight + anchor) * rowsum)[rows[on_diagonal]]

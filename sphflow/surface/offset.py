@@ -42,7 +42,7 @@ from ..engine import loops
 from ..engine.kernels import kernel_values
 from ..errors import ConfigError, RunFailure
 from ..registry import SURFACES
-from . import ROWS_MAX_ITER, ROWS_TOL, relative_offset, smoothstep, solve_surface_rows
+from . import ROWS_MAX_ITER, ROWS_TOL, relative_offset, row_sums, smoothstep, solve_surface_rows
 
 
 CALIBRATION = "coverage_factor"   # the particles' extra array of `calibrate`'s factors f_i
@@ -159,7 +159,7 @@ class OffsetSurface:
     def measure(self, hydro):
         return offset_measure(hydro)
 
-    def _coverage(self, hydro, wsum, offset, A):
+    def _coverage(self, hydro, offset, A):
         """(Gamma_i, chi_i): each row's coverage (calibrated with `calibrate`) and blend weight."""
         d, depth = self._depth(hydro, offset)
         gamma = np.interp(depth, self.s, self.gamma)
@@ -169,7 +169,7 @@ class OffsetSurface:
         if self.cfg.calibrate:
             extra = hydro.p.extra
             if CALIBRATION not in extra:
-                extra[CALIBRATION] = self._calibration(np.asarray(A.sum(axis=1)).ravel(), gamma, chi)
+                extra[CALIBRATION] = self._calibration(row_sums(A), gamma, chi)
             gamma = gamma * extra[CALIBRATION]
         return gamma, chi
 
@@ -189,12 +189,12 @@ class OffsetSurface:
     def target(self, hydro, wsum, offset, A):
         if self.cfg.mode != "rhs":
             return None
-        return self._coverage(hydro, wsum, offset, A)[0]
+        return self._coverage(hydro, offset, A)[0]
 
     def blend(self, hydro, v, wsum, offset, A):
         if self.cfg.mode == "rhs":
             return v
-        gamma, chi = self._coverage(hydro, wsum, offset, A)
+        gamma, chi = self._coverage(hydro, offset, A)
         if self.cfg.mode == "blend":
             return (1.0 - chi) * v + chi * gamma / wsum
         if not chi.any():

@@ -123,14 +123,15 @@ def correct(A, z0, log_f, slope, method="relaxed", theta=None, alpha=1.0, max_it
             else:
                 zeta = g
         else:  # newton
-            s_over_y = slope(y) / y
+            s = slope(y)
+            s_over_y = s / y
 
             def jacobian(dzeta, z=z, s_over_y=s_over_y):   # J dzeta = dzeta - s (A (Z dzeta)) / y
                 return dzeta - s_over_y * (A @ (z * dzeta))
 
             import scipy.sparse.linalg as spla   # imported here: every plug-in module is imported at start-up
 
-            if banded and s_over_y.size and (s_over_y * y).max() > SOFT_SLOPE:
+            if banded and s.max() > SOFT_SLOPE:
                 step = spla.spsolve(_jacobian_matrix(A, z, s_over_y), res_vec)
             else:
                 J = spla.LinearOperator(A.shape, matvec=jacobian, dtype=np.float64)
