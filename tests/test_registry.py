@@ -105,9 +105,13 @@ def test_every_scheme_runs_every_scene_a_few_steps(scheme, scene):
     assert info["n_steps"] == 5
     assert np.isfinite(hydro.p.x).all() and (hydro.p.u_tot > 0).all()
     p0 = buffer.momentum[0]
-    # round-off: measured at most 8.8e-15 of the scale (impact with ssph on its consistent start:
-    # the warm surface's h is 1.2x larger, the bodies touch from step 1; khi 2.7e-15), 3x
-    assert np.abs(hydro.momentum() - p0).max() < 2.7e-14 * max(1.0, np.abs(hydro.p.m[:, None] * hydro.p.v).sum())
+    # round-off of antisymmetric pair sums: each step adds at most ~eps per pair term of each
+    # particle, so the bound is steps x pairs per particle x eps of the momentum scale (with a
+    # factor 2 for the pair's two ends); measured at most 8.8e-15 of the scale (impact, ssph,
+    # 2D: the bound there is ~2e-14), khi 2.7e-15
+    pairs = info["pair_interactions"] / (hydro.p.n * info["n_steps"])
+    bound = 2.0 * info["n_steps"] * pairs * np.finfo(float).eps
+    assert np.abs(hydro.momentum() - p0).max() < bound * max(1.0, np.abs(hydro.p.m[:, None] * hydro.p.v).sum())
 
 
 # uniform periodic lattices at rest: the Sod tube with both states (1, 0, 1), the Sedov box

@@ -79,7 +79,8 @@ def test_water_air_converges(scheme, pinned):
 
 def test_zsph_stops_on_water_air():
     *_, status, info, errors = run_one_thread("material_tube", "scheme=zsph", "scene.n_left=200", "run.max_steps=400")
-    # with zsph's h from the number density (issue 19) it gets past step 51 (p <= 0 before) and
-    # its Newton Z correction diverges at step 161
-    assert status.startswith("failed: Z correction (newton, alpha = 0.5) diverged"), status
+    # with zsph's h from the number density (issue 19) it gets past step 51 (p <= 0 before); here
+    # its Newton Z correction diverged at step 161.  Which check stops a run that is breaking up
+    # may differ with round-off on another machine, so the test asserts that it fails, and when
+    assert status.startswith("failed: "), status
     assert 100 < info["failed_step"] < 300

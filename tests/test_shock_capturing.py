@@ -28,7 +28,8 @@ def _energy_drift(buffer):
 @pytest.mark.parametrize("option", sorted(OPTIONS))
 def test_each_option_runs_sod_conserving_energy_at_the_integrator_error(option):
     """Conduction's pair terms are antisymmetric and the switch only scales the viscosity, so the
-    energy error stays the leapfrog's: measured 5e-6 to 8e-6 for every option at n_left 200."""
+    energy error stays the leapfrog's: measured 1.4e-5 to 1.5e-5 for every option at n_left 100
+    (5e-6 to 8e-6 at n_left 200): the integrator's error, not round-off, so any machine gives it."""
     setup, buf, status, info, errors = run_one_thread("sod", *SOD, *OPTIONS[option])
     assert status == "completed"
     assert _energy_drift(buf) < 3e-5
@@ -47,7 +48,8 @@ def test_options_reach_the_engine():
 
 def test_conduction_smooths_the_wall_heating_pressure():
     """Price (2008): conduction removes the pressure blip at the contact; Sod's pressure L1
-    drops (measured at n_left 200: 0.0113 -> 0.0108 disph, 0.0103 -> 0.0095 ssph)."""
+    drops (measured at n_left 100: 0.02183 -> 0.02100, 4%, far above round-off; at n_left 200
+    0.0113 -> 0.0108 disph, 0.0103 -> 0.0095 ssph)."""
     plain = run_one_thread("sod", *SOD)[4]["l1_pressure"]
     conducted = run_one_thread("sod", *SOD, *OPTIONS["conduction"])[4]["l1_pressure"]
     assert conducted < plain
