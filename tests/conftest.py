@@ -1,15 +1,10 @@
 """Shared helpers: compose a config as the CLI would and run it in-process (cached)."""
 
+# The xdist workers of `make test` and the processes they start (CLI runs, joblib jobs, dask
+# workers) share the package's numba cache, the one `make run` fills: sphflow.engine.jit.CacheLock
+# makes them take turns with it, so a kernel is compiled once for all of them (numba #4807: two
+# writers of one index without the lock could map one signature to another's code).
 import functools
-import os
-
-# Under pytest-xdist (make test: two workers) each worker keeps its own numba cache: two
-# processes compiling one kernel into one cache can leave an index entry pointing at another
-# specialisation's code (numba issues #4807, #10128).  Set before numba is imported.
-if os.environ.get("PYTEST_XDIST_WORKER") and "NUMBA_CACHE_DIR" not in os.environ:
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(
-        os.path.dirname(__file__), "..", ".numba_cache", os.environ["PYTEST_XDIST_WORKER"]
-    )
 
 import numpy as np
 import pytest

@@ -55,3 +55,42 @@ def test_the_compile_clock_sees_a_compile_and_not_a_call():
         fresh(3.0)
     assert first.cpu_s > 1e-3 and first.wall_s > 1e-3
     assert again.cpu_s == 0.0 and again.wall_s == 0.0
+
+
+def test_a_compile_holds_the_cross_process_cache_lock():
+    """While numba compiles (or loads from its cache), sphflow.engine.jit.CacheLock holds the
+    file lock that every process sharing the cache takes: a second process can neither load
+    nor save an index entry then (numba #4807).  Probed from a second open file description,
+    which flock treats as another holder."""
+    import fcntl
+
+    from numba.core import event
+
+    from sphflow.engine.jit import CACHE_LOCK
+
+    def probe():
+        with open(CACHE_LOCK.path, "a") as other:
+            try:
+                fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return "held"
+            fcntl.flock(other, fcntl.LOCK_UN)
+            return "free"
+
+    seen = []
+
+    class Probe(event.Listener):
+        def on_start(self, e):
+            seen.append(probe())
+
+        def on_end(self, e):
+            pass
+
+    @njit
+    def fresh(x):
+        return 2.0 * x - 1.0
+
+    with event.install_listener("numba:compile", Probe()):
+        fresh(1.5)
+    assert seen == ["held"]
+    assert probe() == "free"

@@ -15,6 +15,9 @@ pools of other libraries are tamed here, before they start:
   Sod with 14,400 particles took 145 ms per step, 7.8 ms with one BLAS thread.  So BLAS gets
   one thread unless OPENBLAS_NUM_THREADS / MKL_NUM_THREADS / OMP_NUM_THREADS is set: by
   environment before numpy loads, and through threadpoolctl if numpy is already loaded.
+
+numba's disk cache is shared by a sweep's parallel jobs; `jit.CacheLock` (registered on import
+of the engine, before any kernel is called) makes them take turns with it.
 """
 
 import os
@@ -29,3 +32,5 @@ if not any(os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(limits=1, user_api="blas")
+
+from . import jit  # noqa: E402,F401  (registers the cross-process cache lock)

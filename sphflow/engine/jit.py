@@ -8,11 +8,18 @@
 - `run_loop(fn, n, threshold, ...)`: below `threshold` particles a prange loop runs on one
   thread, since a fork/join costs more than such a loop (docs/engine.md, "threads").
 
+- `CacheLock`: numba's in-process compiler lock extended across processes (one file lock per
+  cache directory), so that parallel jobs sharing a cold cache cannot corrupt its index.
+
 Writes through a NamedTuple field inside a prange body are lost (numba issues #5872, #7135,
 #10338), so every parallel loop either unpacks the arrays it writes before its prange or
 calls a per-particle function that is not inlined at numba IR level (`per_particle`).
 """
 
+import fcntl
+import os
+import tempfile
+import threading
 import time
 import types
 
@@ -97,3 +104,59 @@ class CompileClock(numba_event.Listener):
 
     def __exit__(self, *exc):
         self._scope.__exit__(*exc)
+
+
+class CacheLock(numba_event.Listener):
+    """Holds an exclusive file lock while this process holds numba's compiler lock, i.e. while
+    it loads a kernel from the disk cache or compiles and saves one.
+
+    numba guards its cache index against threads, not processes: `IndexDataCacheFile.save`
+    reads the index, takes the next free data-file number and writes the index back, so two
+    processes compiling different specialisations of one function on a cold cache can both
+    take number 1, and the surviving index maps one signature to the other's machine code
+    (numba #4807).  A sweep's parallel jobs (joblib, dask workers) share one cache, and the
+    symptom was `SystemError: CPUDispatcher(...) returned a result with an exception set`, or
+    wrong numbers.  With the lock the jobs take turns: the second loads what the first
+    compiled instead of compiling it again.  The lock file lives in the cache directory
+    (NUMBA_CACHE_DIR, else the package's __pycache__), or in the temp directory where that is
+    not writable, so processes sharing a cache share a lock."""
+
+    def __init__(self, path):
+        self.path = path
+        self._depth = 0
+        self._file = None
+        self._mutex = threading.Lock()  # the start event fires before numba's RLock is taken
+
+    def on_start(self, event):
+        with self._mutex:
+            if self._depth == 0:
+                try:
+                    self._file = open(self.path, "a")
+                    fcntl.flock(self._file, fcntl.LOCK_EX)
+                except OSError:  # no lock is no worse than numba alone
+                    self._file = None
+            self._depth += 1
+
+    def on_end(self, event):
+        with self._mutex:
+            self._depth -= 1
+            if self._depth == 0 and self._file is not None:
+                fcntl.flock(self._file, fcntl.LOCK_UN)
+                self._file.close()
+                self._file = None
+
+
+def cache_lock_path():
+    """Where the processes that share this process's numba cache take their lock."""
+    root = numba.config.CACHE_DIR or os.path.join(os.path.dirname(os.path.dirname(__file__)), "__pycache__")
+    try:
+        os.makedirs(root, exist_ok=True)
+        if os.access(root, os.W_OK):
+            return os.path.join(root, "sphflow-compile.lock")
+    except OSError:
+        pass
+    return os.path.join(tempfile.gettempdir(), f"sphflow-compile-{os.getuid()}.lock")
+
+
+CACHE_LOCK = CacheLock(cache_lock_path())
+numba_event.register("numba:compiler_lock", CACHE_LOCK)
