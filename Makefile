@@ -53,5 +53,5 @@ clean:  ## remove run outputs (keeps the numba cache)
 	find . -path ./$(VENV) -prune -o -name '*.egg-info' -prune -exec rm -rf {} +
 
 clean-cache:  ## remove the numba cache (compiled kernels)
-	find sphflow tests -name '*.nbi' -delete -o -name '*.nbc' -delete
+	find sphflow tests -name '*.nbi' -delete -o -name '*.nbc' -delete -o -name 'sphflow-compile.lock' -delete
 	rm -rf .numba_cache

@@ -57,40 +57,54 @@ def test_the_compile_clock_sees_a_compile_and_not_a_call():
     assert again.cpu_s == 0.0 and again.wall_s == 0.0
 
 
-def test_a_compile_holds_the_cross_process_cache_lock():
-    """While numba compiles (or loads from its cache), sphflow.engine.jit.CacheLock holds the
-    file lock that every process sharing the cache takes: a second process can neither load
-    nor save an index entry then (numba #4807).  Probed from a second open file description,
-    which flock treats as another holder."""
-    import fcntl
+PROBE = """
+import fcntl, sys
+with open(sys.argv[1], "a") as f:
+    try:
+        fcntl.lockf(f, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, int(sys.argv[2]))
+    except OSError:
+        print("held")
+    else:
+        print("free")
+"""
+
+
+def _probe(held):
+    """What another process finds at a (lock file, slot) this process holds or held."""
+    done = subprocess.run([sys.executable, "-c", PROBE, held[0].name, str(held[1])], capture_output=True, text=True)
+    return done.stdout.strip()
+
+
+def test_a_compile_holds_its_variants_slot_for_other_processes(tmp_path):
+    """While numba compiles a cached function's variant that the cache lacks, the variant's slot
+    of sphflow.engine.jit.CacheLock is held for every other process that shares the cache: it
+    waits and loads the result instead of compiling it again or writing the index at the same
+    time (numba #4807).  After the save the slot is free."""
+    import importlib
 
     from numba.core import event
 
     from sphflow.engine.jit import CACHE_LOCK
 
-    def probe():
-        with open(CACHE_LOCK.path, "a") as other:
-            try:
-                fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                return "held"
-            fcntl.flock(other, fcntl.LOCK_UN)
-            return "free"
-
-    seen = []
+    (tmp_path / "probe_kernel.py").write_text(
+        "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return 2.0 * x - 1.0\n"
+    )
+    sys.path.insert(0, str(tmp_path))
+    try:
+        module = importlib.import_module("probe_kernel")
+    finally:
+        sys.path.remove(str(tmp_path))
+    during = []
 
     class Probe(event.Listener):
         def on_start(self, e):
-            seen.append(probe())
+            during.extend((held, _probe(held)) for held in CACHE_LOCK._held)
 
         def on_end(self, e):
             pass
 
-    @njit
-    def fresh(x):
-        return 2.0 * x - 1.0
-
     with event.install_listener("numba:compile", Probe()):
-        fresh(1.5)
-    assert seen == ["held"]
-    assert probe() == "free"
+        assert module.f(1.5) == 2.0
+    assert [state for _, state in during] == ["held"]
+    assert during[0][0][0].name.startswith(str(tmp_path / "__pycache__"))
+    assert CACHE_LOCK._held == [] and _probe(during[0][0]) == "free"

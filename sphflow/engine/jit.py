@@ -8,8 +8,8 @@
 - `run_loop(fn, n, threshold, ...)`: below `threshold` particles a prange loop runs on one
   thread, since a fork/join costs more than such a loop (docs/engine.md, "threads").
 
-- `CacheLock`: numba's in-process compiler lock extended across processes (one file lock per
-  cache directory), so that parallel jobs sharing a cold cache cannot corrupt its index.
+- `CacheLock`: parallel processes that share numba's disk cache take turns per kernel variant,
+  so that a cold cache's index is not corrupted and each variant is compiled once.
 
 Writes through a NamedTuple field inside a prange body are lost (numba issues #5872, #7135,
 #10338), so every parallel loop either unpacks the arrays it writes before its prange or
@@ -17,9 +17,8 @@ calls a per-particle function that is not inlined at numba IR level (`per_partic
 """
 
 import fcntl
+import hashlib
 import os
-import tempfile
-import threading
 import time
 import types
 
@@ -107,56 +106,113 @@ class CompileClock(numba_event.Listener):
 
 
 class CacheLock(numba_event.Listener):
-    """Holds an exclusive file lock while this process holds numba's compiler lock, i.e. while
-    it loads a kernel from the disk cache or compiles and saves one.
+    """Makes the processes that share a numba disk cache take turns per kernel variant.
 
     numba guards its cache index against threads, not processes: `IndexDataCacheFile.save`
     reads the index, takes the next free data-file number and writes the index back, so two
-    processes compiling different specialisations of one function on a cold cache can both
-    take number 1, and the surviving index maps one signature to the other's machine code
-    (numba #4807).  A sweep's parallel jobs (joblib, dask workers) share one cache, and the
-    symptom was `SystemError: CPUDispatcher(...) returned a result with an exception set`, or
-    wrong numbers.  With the lock the jobs take turns: the second loads what the first
-    compiled instead of compiling it again.  The lock file lives in the cache directory
-    (NUMBA_CACHE_DIR, else the package's __pycache__), or in the temp directory where that is
-    not writable, so processes sharing a cache share a lock."""
+    processes compiling different specialisations of one function on a cold cache can both take
+    number 1, and the surviving index maps one signature to the other's machine code (numba
+    #4807; seen here as `SystemError: CPUDispatcher(...) returned a result with an exception
+    set`).  A sweep's parallel jobs and `make test`'s workers share one cache.  So each process
+    takes, in a lock file of the cache directory (POSIX record locks, one byte per slot):
+    - the variant's slot (its index key: signature, target, code and closure hashes) from the
+      cache lookup that misses until the compiled result is saved, so a second process that
+      wants the same variant waits and loads it instead of compiling it again, while variants
+      that differ compile side by side;
+    - the index's slot around the index's read-modify-write.
+    The listener on numba's compiler lock releases what a failed compile left held.  Two slots
+    may share a byte (hash collision): the cost is a wait or a duplicate compile, never a wrong
+    entry, since the index slot is taken in a range of its own."""
 
-    def __init__(self, path):
-        self.path = path
+    KEY_SLOTS = 1 << 28  # [0, 2^28): variants; [2^28, 2^29): indexes
+
+    def __init__(self):
+        self._files = {}  # cache directory -> open lock file (kept open: closing any fd of a
+        # file drops the process's record locks on it)
+        self._held = []  # (file, slot) of variants compiled now, in this process
         self._depth = 0
-        self._file = None
-        self._mutex = threading.Lock()  # the start event fires before numba's RLock is taken
+
+    def _file(self, directory):
+        f = self._files.get(directory)
+        if f is None:
+            try:
+                os.makedirs(directory, exist_ok=True)  # as numba's locator does before a save
+                f = open(os.path.join(directory, "sphflow-compile.lock"), "a")
+            except OSError:  # an unwritable cache: numba will not save to it either
+                return None
+            self._files[directory] = f
+        return f
+
+    @staticmethod
+    def _slot(text, base=0):
+        return base + int(hashlib.sha256(text.encode()).hexdigest()[:7], 16)
+
+    def take(self, directory, text, base=0):
+        f = self._file(directory)
+        if f is None:
+            return None
+        slot = self._slot(text, base)
+        fcntl.lockf(f, fcntl.LOCK_EX, 1, slot)
+        return f, slot
+
+    @staticmethod
+    def give(held):
+        if held is not None:
+            fcntl.lockf(held[0], fcntl.LOCK_UN, 1, held[1])
+
+    # numba's Cache methods, wrapped (install()); all run under numba's compiler lock
+    def load_overload(self, cache, sig, target_context, load):
+        held = self.take(
+            cache._cache_path, f"{cache._cache_file._index_name} {cache._index_key(sig, target_context.codegen())!r}"
+        )
+        data = load(cache, sig, target_context)
+        if data is None and held is not None:
+            self._held.append(held)  # compiled next, then saved: hold until then
+        else:
+            self.give(held)
+        return data
+
+    def save_overload(self, cache, sig, data, save):
+        try:
+            save(cache, sig, data)
+        finally:
+            slot = self._slot(f"{cache._cache_file._index_name} {cache._index_key(sig, data.codegen)!r}")
+            for held in [h for h in self._held if h[1] == slot]:
+                self._held.remove(held)
+                self.give(held)
+
+    def save_index_entry(self, cache_file, key, data, save):
+        held = self.take(cache_file._cache_path, cache_file._index_name, self.KEY_SLOTS)
+        try:
+            save(cache_file, key, data)
+        finally:
+            self.give(held)
 
     def on_start(self, event):
-        with self._mutex:
-            if self._depth == 0:
-                try:
-                    self._file = open(self.path, "a")
-                    fcntl.flock(self._file, fcntl.LOCK_EX)
-                except OSError:  # no lock is no worse than numba alone
-                    self._file = None
-            self._depth += 1
+        self._depth += 1
 
     def on_end(self, event):
-        with self._mutex:
-            self._depth -= 1
-            if self._depth == 0 and self._file is not None:
-                fcntl.flock(self._file, fcntl.LOCK_UN)
-                self._file.close()
-                self._file = None
+        self._depth -= 1
+        if self._depth == 0:
+            while self._held:  # a compile that raised never saved
+                self.give(self._held.pop())
+
+    def install(self):
+        """Wrap numba's cache (where it has the methods this relies on; else leave it)."""
+        from numba.core import caching
+
+        cache, index = caching.Cache, caching.IndexDataCacheFile
+        if not all(hasattr(cache, a) for a in ("load_overload", "save_overload", "_index_key")) or not hasattr(
+            index, "save"
+        ):
+            return False
+        load, save, save_entry = cache.load_overload, cache.save_overload, index.save
+        cache.load_overload = lambda c, sig, ctx: self.load_overload(c, sig, ctx, load)
+        cache.save_overload = lambda c, sig, data: self.save_overload(c, sig, data, save)
+        index.save = lambda f, key, data: self.save_index_entry(f, key, data, save_entry)
+        numba_event.register("numba:compiler_lock", self)
+        return True
 
 
-def cache_lock_path():
-    """Where the processes that share this process's numba cache take their lock."""
-    root = numba.config.CACHE_DIR or os.path.join(os.path.dirname(os.path.dirname(__file__)), "__pycache__")
-    try:
-        os.makedirs(root, exist_ok=True)
-        if os.access(root, os.W_OK):
-            return os.path.join(root, "sphflow-compile.lock")
-    except OSError:
-        pass
-    return os.path.join(tempfile.gettempdir(), f"sphflow-compile-{os.getuid()}.lock")
-
-
-CACHE_LOCK = CacheLock(cache_lock_path())
-numba_event.register("numba:compiler_lock", CACHE_LOCK)
+CACHE_LOCK = CacheLock()
+CACHE_LOCK.install()
