@@ -108,3 +108,63 @@ def test_a_compile_holds_its_variants_slot_for_other_processes(tmp_path):
     assert [state for _, state in during] == ["held"]
     assert during[0][0][0].name.startswith(str(tmp_path / "__pycache__"))
     assert CACHE_LOCK._held == [] and _probe(during[0][0]) == "free"
+
+
+def test_a_change_to_any_file_with_numba_code_makes_every_kernel_miss(tmp_path):
+    """numba invalidates a cached function only when its own file changes; a sphflow kernel's
+    cache key also carries compiled_sources_digest, a hash of every package file with numba
+    code, so a loop does not keep a callee of an old version of another file."""
+    import numpy as np
+
+    from sphflow.engine import integrate, jit
+
+    integrate.min_timestep(np.ones(3), np.ones(3), 0.3)  # any cached kernel
+    fn = integrate.min_timestep
+    key = fn._cache._index_key(fn.signatures[0], fn.targetctx.codegen())
+    assert key[-1] == jit.compiled_sources_digest()
+    package = tmp_path / "pkg"
+    (package / "engine").mkdir(parents=True)
+    (package / "engine" / "kernels.py").write_text("import numba\nX = 1\n")
+    (package / "config.py").write_text("X = 1\n")
+    before = jit.compiled_sources_digest(str(package))
+    (package / "config.py").write_text("X = 2\n")  # no numba code: no new compile
+    assert jit.compiled_sources_digest(str(package)) == before
+    (package / "engine" / "kernels.py").write_text("import numba\nX = 2\n")
+    assert jit.compiled_sources_digest(str(package)) != before
+
+
+VARIANT = """
+import sys
+import sphflow.engine  # noqa: F401  (numba's function ids, engine.jit)
+sys.path.insert(0, sys.argv[1])
+import variant_kernel
+names = []
+for k in sys.argv[2:]:
+    f = variant_kernel.make(float(k))
+    assert f(1.0) == float(k)
+    names.append(f.overloads[f.signatures[0]].fndesc.mangled_name)
+print(" ".join(names))
+"""
+
+
+def test_variants_compiled_in_two_processes_keep_their_own_names(tmp_path):
+    """Two variants of one specialised function (same qualname, other closure constants)
+    compiled in two processes must not share a machine-code symbol: a process that loads both
+    from the cache would run one for the other (numba #10486; measured 2026-12-18: the ssph
+    Sedov blast 20% short after a vsph KHI run, their force loops' per-particle functions both
+    named per_particle$52).  engine.jit starts numba's id counter at random per process."""
+    (tmp_path / "variant_kernel.py").write_text(
+        "from numba import njit\n\n\ndef make(k):\n    @njit(cache=True)\n    def f(x):\n        return x * k\n\n    return f\n"
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def names(*ks):
+        done = subprocess.run(
+            [sys.executable, "-c", VARIANT, str(tmp_path), *ks], cwd=ROOT, env=env, capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+        return done.stdout.split()
+
+    first, second = names("2")[0], names("3")[0]  # each compiled at the same point of its process
+    assert first != second
+    assert names("2", "3") == [first, second]  # both loaded from the cache, each its own

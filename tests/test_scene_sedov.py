@@ -17,8 +17,12 @@ moving (PYTHONPATH=. python -m analysis.sedov_blast):
   64^2   disph        -1.0% (+17.5%)      0         2.0
   64^2   zsph 0.5     -0.9% (-0.9%)       0         0.65
   64^2   zsph 0.1     -0.8% (-0.4%)       0         0.37
+  128^2  ssph         -1.0%               0         0.27
   128^2  disph        -1.0% (+9.6%)       0.2%      1.22
+  128^2  zsph 0.5     -1.1% (-1.1%)       0.15%     0.39
+  128^2  zsph 0.1     -1.0% (-1.0%)       0         0.25
   32^3   disph        -2.0% (+39%)        0         1.05
+  32^3   zsph 0.5     -2.3% (+32%)        0         0.60
   32^3   zsph 0.1     -3.1% (-3.8%)       0         0.36
 
 Without conduction (conduction.alpha=0): 64^2 ssph -1.2% / 0.1%, disph -1.0% / 2.8%, zsph 0.5
@@ -198,17 +202,15 @@ def test_density_independent_blasts_at_64():
 def test_density_independent_blasts_in_3d():
     """32^3 (~5-10 min each on a free core), t = 0.05: disph and zsph complete, radius within 5%
     (SWIFT pressure-energy -7.3%; without conduction -6.5 .. -8.8%), nothing escaped.  Measured:
-    disph -2.0%, zsph alpha 0.1 -3.1%; alpha 0.5 (None) had reached t = 0.0467 without failure
-    when the measuring run was stopped (the issue's bound only)."""
+    disph -2.0%, zsph alpha 0.1 -3.1%, alpha 0.5 -2.3% (200 s, 2026-12-18)."""
     for extra, measured in (
         (("scheme=disph",), -0.020),
-        (("scheme=zsph", "scheme.alpha=0.5"), None),
+        (("scheme=zsph", "scheme.alpha=0.5"), -0.023),
         (("scheme=zsph", "scheme.alpha=0.1"), -0.031),
     ):
         status, info, errors = sedov(*extra, "scene.dim=3", "scene.n_per_side=32")[2:]
         assert status == "completed", extra
-        if measured is not None:
-            assert errors["shock_radius_error"] == pytest.approx(measured, abs=0.01), extra
+        assert errors["shock_radius_error"] == pytest.approx(measured, abs=0.01), extra
         assert abs(errors["shock_radius_error"]) < 0.05, extra
         assert errors["escaped_fraction"] < 0.005, extra  # measured 0 (disph)
 

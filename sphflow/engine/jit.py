@@ -9,7 +9,9 @@
   thread, since a fork/join costs more than such a loop (docs/engine.md, "threads").
 
 - `CacheLock`: parallel processes that share numba's disk cache take turns per kernel variant,
-  so that a cold cache's index is not corrupted and each variant is compiled once.
+  so that a cold cache's index is not corrupted and each variant is compiled once; and the
+  cache key of sphflow's kernels carries a hash of every file with numba code, since numba
+  does not see a change in a callee's file (`keyed_on_sources`).
 
 Writes through a NamedTuple field inside a prange body are lost (numba issues #5872, #7135,
 #10338), so every parallel loop either unpacks the arrays it writes before its prange or
@@ -17,8 +19,11 @@ calls a per-particle function that is not inlined at numba IR level (`per_partic
 """
 
 import fcntl
+import glob
 import hashlib
+import itertools
 import os
+import secrets
 import time
 import types
 
@@ -206,7 +211,9 @@ class CacheLock(numba_event.Listener):
             index, "save"
         ):
             return False
-        load, save, save_entry = cache.load_overload, cache.save_overload, index.save
+        load, save, save_entry, index_key = cache.load_overload, cache.save_overload, index.save, cache._index_key
+        digest = compiled_sources_digest()
+        cache._index_key = lambda c, sig, codegen: keyed_on_sources(c, index_key(c, sig, codegen), digest)
         cache.load_overload = lambda c, sig, ctx: self.load_overload(c, sig, ctx, load)
         cache.save_overload = lambda c, sig, data: self.save_overload(c, sig, data, save)
         index.save = lambda f, key, data: self.save_index_entry(f, key, data, save_entry)
@@ -214,5 +221,46 @@ class CacheLock(numba_event.Listener):
         return True
 
 
+def compiled_sources_digest(package=None):
+    """A hash of the package's source files that hold numba code (engine, kernels, EOS, volume
+    solvers, surface): what a cached sphflow kernel may have inlined from another file."""
+    package = package or os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    digest = hashlib.sha256()
+    for path in sorted(glob.glob(os.path.join(package, "**", "*.py"), recursive=True)):
+        with open(path, "rb") as f:
+            text = f.read()
+        if b"numba" in text:
+            digest.update(os.path.relpath(path, package).encode() + b"\0" + text)
+    return digest.hexdigest()[:16]
+
+
+def keyed_on_sources(cache, key, digest):
+    """numba's index key, for sphflow's (and its tests') functions with `digest` appended.
+
+    numba invalidates a cached function when its own file changes, not when a function it calls
+    and inlines from another file does (numba's documented caching limitation): a loop in
+    gather.py would keep the kernel of an old kernels.py.  With the digest in the key, any
+    change to a file with numba code makes every sphflow kernel miss and compile afresh."""
+    if getattr(cache._py_func, "__module__", "").startswith(("sphflow.", "tests.")):
+        return (*key, digest)
+    return key
+
+
+def unique_ids_across_processes():
+    """Start numba's function-id counter at a random 62-bit number in this process.
+
+    numba names a compiled function `qualname$uid` in its machine code, with uid from a
+    counter that every process starts at 1.  Two variants of one specialised loop
+    (`specialised`: same qualname, other constants) compiled in two processes at the same
+    count get the same symbol, and a process that loads both from the cache runs one
+    variant's code for the other (numba #10486): seen here as the ssph Sedov blast 20% short
+    after a vsph KHI run in the same process, both loaded from a cache that two test workers
+    had filled.  With a random start the two processes' ids do not meet."""
+    from numba.core import bytecode
+
+    bytecode.FunctionIdentity._unique_ids = itertools.count(secrets.randbits(62))
+
+
+unique_ids_across_processes()
 CACHE_LOCK = CacheLock()
 CACHE_LOCK.install()

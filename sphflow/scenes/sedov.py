@@ -35,7 +35,7 @@ shock_radius and the peak density are also time series (MEASURES).
 Measured (tests/test_scene_sedov.py; the experiment runs with conduction.alpha = 1, Price 2008),
 2D, 64^2, t = 0.1, radius error / escaped: ssph -1.4% / 0, disph -1.0% / 0, zsph alpha 0.5
 -0.9% / 0, alpha 0.1 -0.8% / 0, all without run.u_floor_factor; 3D, 32^3, t = 0.05: disph
--2.0% / 0.  Without conduction hot particles run ahead along the lattice diagonals (disph 2.8%,
+-2.0% / 0, zsph alpha 0.5 -2.3% / 0, alpha 0.1 -3.1% / 0.  Without conduction hot particles run ahead along the lattice diagonals (disph 2.8%,
 zsph alpha 0.5 2.5% of the box at 64^2) and 3D lands 6.5-8.8% inside R; with h from the volume
 (kernel.h_from=volume, the old default) disph let 21.6% escape in a square blast and stopped in
 3D with h > L/4 (docs/density_independent_h.md).  vsph's volumes go negative (V <= 0) unless
