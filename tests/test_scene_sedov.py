@@ -21,9 +21,13 @@ moving (PYTHONPATH=. python -m analysis.sedov_blast):
   128^2  disph        -1.0% (+9.6%)       0.2%      1.22
   128^2  zsph 0.5     -1.1% (-1.1%)       0.15%     0.39
   128^2  zsph 0.1     -1.0% (-1.0%)       0         0.25
+  32^3   ssph         -2.0%               0         0.48
   32^3   disph        -2.0% (+39%)        0         1.05
   32^3   zsph 0.5     -2.3% (+32%)        0         0.60
   32^3   zsph 0.1     -3.1% (-3.8%)       0         0.36
+  48^3   ssph         -0.7%               0         0.50
+  48^3   disph        -0.6% (+27%)        0         1.49
+  48^3   zsph 0.1     -1.7% (-1.5%)       0         0.39
 
 Without conduction (conduction.alpha=0): 64^2 ssph -1.2% / 0.1%, disph -1.0% / 2.8%, zsph 0.5
 -1.1% / 2.5%, zsph 0.1 -2.6% / 1.1% (the lattice diagonals' jets of hot particles, up to 1.3 R;
