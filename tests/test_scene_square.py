@@ -138,6 +138,29 @@ def test_equal_mass_square_converges(n_per_side, low, blip):
     assert errors["fraction_inside"] >= low and errors["pressure_blip"] <= blip
 
 
+# vsph's best equal-mass square (issue 19, 2026-12-18): volumes bounded below, adaptive h from the
+# number density, u from each body's pressure on vsph's own volumes.  n 32: 0.984 / 0.342; n 64:
+# 0.957 / 0.494, so it does not converge; with its defaults vsph fails (V <= 0 at t = 0.66).
+# Without the consistent start 0.941 / 0.394; with the standard force form 0.922 / 0.632.
+VSPH_SQUARE = (
+    *VSPH[:2],
+    "solver=bounded",
+    "scheme.adaptive_h=true",
+    "kernel.h_from=number_density",
+    "scene.start=consistent",
+    "scene.lattice=equal_mass",
+)
+
+
+@pytest.mark.slow
+def test_vsph_keeps_the_equal_mass_square_at_32_with_its_recipe():
+    best = square(*VSPH_SQUARE)
+    nominal = square(*VSPH_SQUARE[:-2], "scene.lattice=equal_mass")
+    assert best[2] == nominal[2] == "completed"
+    assert best[4]["fraction_inside"] >= 0.98 and best[4]["pressure_blip"] == pytest.approx(0.342, abs=0.03)
+    assert nominal[4]["fraction_inside"] < 0.95  # measured 0.941
+
+
 @pytest.mark.slow
 def test_swifts_square_setup():
     """SWIFT's SquareTest_2D as its run.sh runs it: 128^2 particles on one lattice, t = 4 (~90 s).
