@@ -1,10 +1,12 @@
 """Refactors keep every number: the golden set (tests/golden/cases.py) against golden.npz.
 
 The comparison is to 1e-8 of a field's physical scale, on every machine.  Here, the specialised
-pair loops now come from numba's disk cache (issue 18), and a loop loaded from it can differ in
-its last bit from one compiled in the process, depending on what the process compiled before
-(measured 2026-12-18: sod_disph, 2 of 112 velocities 1 ulp apart; the surface block cases,
-whose pressure solve amplifies round-off, p by 1.7e-10 of its scale after 28 steps).
+pair loops come from numba's disk cache (issue 18), and a loop loaded from it differs at
+round-off from the same loop compiled in the process (measured 2026-12-18, after the cache fixes
+of docs/engine.md: 28 of 32 cases; two compiles agree bit for bit, and two loads do, in any order
+of the cases; which one a test sees depends on whether another process compiled the variant
+first).  The surface block cases, whose pressure solve amplifies round-off, show the most:
+p by 2.2e-11 of its scale.
 On another machine, another CPU's vector width or another LLVM reorders fastmath sums, and a few tens
 of steps grow that to ~1e-13 of a field's scale (~1e-10 where a vsph solve stops at another
 iterate); the bound there is 1e-8 of the field's physical scale, far below any change of a
