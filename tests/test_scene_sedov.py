@@ -27,6 +27,7 @@ moving (PYTHONPATH=. python -m analysis.sedov_blast):
   32^3   zsph 0.1     -3.1% (-3.8%)       0         0.36
   48^3   ssph         -0.7%               0         0.50
   48^3   disph        -0.6% (+27%)        0         1.49
+  48^3   zsph 0.5     -0.9% (+22%)        0         0.68
   48^3   zsph 0.1     -1.7% (-1.5%)       0         0.39
 
 Without conduction (conduction.alpha=0): 64^2 ssph -1.2% / 0.1%, disph -1.0% / 2.8%, zsph 0.5
