@@ -157,13 +157,19 @@ class CacheLock(numba_event.Listener):
         if f is None:
             return None
         slot = self._slot(text, base)
-        fcntl.lockf(f, fcntl.LOCK_EX, 1, slot)
+        try:
+            fcntl.lockf(f, fcntl.LOCK_EX, 1, slot)
+        except OSError:  # a file system without record locks (some NFS): numba's behaviour
+            return None
         return f, slot
 
     @staticmethod
     def give(held):
         if held is not None:
-            fcntl.lockf(held[0], fcntl.LOCK_UN, 1, held[1])
+            try:
+                fcntl.lockf(held[0], fcntl.LOCK_UN, 1, held[1])
+            except OSError:
+                pass
 
     # numba's Cache methods, wrapped (install()); all run under numba's compiler lock
     def load_overload(self, cache, sig, target_context, load):
