@@ -5,6 +5,11 @@
 # makes them take turns with it, so a kernel is compiled once for all of them (numba #4807: two
 # writers of one index without the lock could map one signature to another's code).
 import functools
+import glob
+import os
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -48,3 +53,29 @@ def sod():
 def relative_change(series):
     series = np.asarray(series)
     return abs(series[-1] - series[0]) / abs(series[0])
+
+
+def start_long_sod(out_dir, *overrides, snapshots=1):
+    """`python -m sphflow` on a long Sod run (n_left 1600, 40 snapshots, one thread, no picture)
+    writing into out_dir, returned once it has written `snapshots` snapshots and still runs;
+    proc.args is the command, to run again (a restart)."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    command = [
+        sys.executable,
+        "-m",
+        "sphflow",
+        "+experiment=sod",
+        "output.plot=false",
+        "run.threads=1",
+        "run.progress=false",
+        "scene.n_left=1600",
+        "run.n_snapshots=40",
+        f"hydra.run.dir={out_dir}",
+        *overrides,
+    ]
+    proc = subprocess.Popen(command, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(glob.glob(os.path.join(str(out_dir), "snapshots", "*.nc"))) < snapshots:
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()
+    return proc

@@ -98,7 +98,7 @@ def test_a_compile_holds_its_variants_slot_for_other_processes(tmp_path):
 
     class Probe(event.Listener):
         def on_start(self, e):
-            during.extend((held, _probe(held)) for held in CACHE_LOCK._held)
+            during.extend((held, _probe(held)) for *_, held in CACHE_LOCK._held)
 
         def on_end(self, e):
             pass

@@ -13,6 +13,8 @@ import xarray as xr
 
 from sphflow.config import compose
 
+from .conftest import start_long_sod
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 QUIET = ("output.plot=false", "run.threads=1", "run.progress=false")
 AT = re.compile(r"at step (\d+), t = (\S+)$")
@@ -345,41 +347,12 @@ def test_a_refusal_names_a_scheme_that_takes_the_state_and_it_runs(tmp_path, exp
 # -- item 4: unique temporary names, one writer per run folder -------------------------------------
 
 
-def _started(tmp_path, *args, snapshots=1):
-    """A long Sod run writing into tmp_path, returned once it has written `snapshots` snapshots."""
-    import glob
-    import time
-
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sphflow",
-            "+experiment=sod",
-            *QUIET,
-            "scene.n_left=1600",
-            "run.n_snapshots=40",
-            f"hydra.run.dir={tmp_path}",
-            *args,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.time() + 120
-    while time.time() < deadline and len(glob.glob(str(tmp_path / "snapshots" / "*.nc"))) < snapshots:
-        time.sleep(0.05)
-    assert proc.poll() is None, proc.communicate()
-    return proc
-
-
 def test_a_second_writer_of_a_run_folder_is_refused(tmp_path):
     """Issue 15 item 4: two runs in one folder both said "completed" and the last writer won;
     the second is refused at once, with the first's pid, and writes nothing."""
     import signal
 
-    first = _started(tmp_path)
+    first = start_long_sod(tmp_path)
     try:
         second = run(tmp_path, "scene.n_left=100")
         assert second.returncode == 2, second.stderr
@@ -539,7 +512,7 @@ def test_an_interrupted_run_says_where_keeps_its_snapshots_and_restarts(tmp_path
     run.restart=true continues it to the uninterrupted run's 41 snapshots."""
     import signal
 
-    proc = _started(tmp_path, snapshots=3)
+    proc = start_long_sod(tmp_path, snapshots=3)
     proc.send_signal(getattr(signal, signame))
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err

@@ -5,8 +5,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -17,7 +15,7 @@ from sphflow.io.snapshots import read_snapshots
 from sphflow.registry import SCHEMES
 from sphflow.run import run_experiment
 
-from .conftest import NEEDS_1D
+from .conftest import NEEDS_1D, start_long_sod
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -83,20 +81,8 @@ def test_restart_keeps_the_surface_calibration(tmp_path):
 
 
 def test_sigkill_leaves_readable_snapshots_and_restart_completes(tmp_path):
-    args = [
-        sys.executable,
-        "-m",
-        "sphflow",
-        "+experiment=sod",
-        "scene.n_left=1600",
-        "run.n_snapshots=40",
-        "output.plot=false",
-        f"hydra.run.dir={tmp_path}",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(glob.glob(str(tmp_path / "snapshots" / "*.nc"))) < 3:
-        time.sleep(0.02)
+    proc = start_long_sod(tmp_path, snapshots=3)
+    args = list(proc.args)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     files = read_snapshots(str(tmp_path / "snapshots"))

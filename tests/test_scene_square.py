@@ -142,20 +142,20 @@ def test_equal_mass_square_converges(n_per_side, low, blip):
 # number density, u from each body's pressure on vsph's own volumes.  n 32: 0.984 / 0.342; n 64:
 # 0.957 / 0.494, so it does not converge; with its defaults vsph fails (V <= 0 at t = 0.66).
 # Without the consistent start 0.941 / 0.394; with the standard force form 0.922 / 0.632.
-VSPH_SQUARE = (
-    *VSPH[:2],
+VSPH_SQUARE_NOMINAL = (
+    "scheme=vsph",
+    "kernel=wendland_c2",
     "solver=bounded",
     "scheme.adaptive_h=true",
     "kernel.h_from=number_density",
-    "scene.start=consistent",
     "scene.lattice=equal_mass",
 )
 
 
 @pytest.mark.slow
 def test_vsph_keeps_the_equal_mass_square_at_32_with_its_recipe():
-    best = square(*VSPH_SQUARE)
-    nominal = square(*VSPH_SQUARE[:-2], "scene.lattice=equal_mass")
+    best = square(*VSPH_SQUARE_NOMINAL, "scene.start=consistent")
+    nominal = square(*VSPH_SQUARE_NOMINAL)
     assert best[2] == nominal[2] == "completed"
     assert best[4]["fraction_inside"] >= 0.98 and best[4]["pressure_blip"] == pytest.approx(0.342, abs=0.03)
     assert nominal[4]["fraction_inside"] < 0.95  # measured 0.941

@@ -129,12 +129,12 @@ class CacheLock(numba_event.Listener):
     may share a byte (hash collision): the cost is a wait or a duplicate compile, never a wrong
     entry, since the index slot is taken in a range of its own."""
 
-    KEY_SLOTS = 1 << 28  # [0, 2^28): variants; [2^28, 2^29): indexes
+    INDEX_SLOTS = 1 << 28  # slots [0, 2^28) are variants', [2^28, 2^29) indexes'
 
     def __init__(self):
         self._files = {}  # cache directory -> open lock file (kept open: closing any fd of a
         # file drops the process's record locks on it)
-        self._held = []  # (file, slot) of variants compiled now, in this process
+        self._held = []  # (cache, sig, (file, slot)) of the variants this process compiles now
         self._depth = 0
 
     def _file(self, directory):
@@ -178,7 +178,7 @@ class CacheLock(numba_event.Listener):
         )
         data = load(cache, sig, target_context)
         if data is None and held is not None:
-            self._held.append(held)  # compiled next, then saved: hold until then
+            self._held.append((cache, sig, held))  # compiled next, then saved: hold until then
         else:
             self.give(held)
         return data
@@ -187,13 +187,12 @@ class CacheLock(numba_event.Listener):
         try:
             save(cache, sig, data)
         finally:
-            slot = self._slot(f"{cache._cache_file._index_name} {cache._index_key(sig, data.codegen)!r}")
-            for held in [h for h in self._held if h[1] == slot]:
-                self._held.remove(held)
-                self.give(held)
+            for entry in [e for e in self._held if e[0] is cache and e[1] == sig]:
+                self._held.remove(entry)
+                self.give(entry[2])
 
     def save_index_entry(self, cache_file, key, data, save):
-        held = self.take(cache_file._cache_path, cache_file._index_name, self.KEY_SLOTS)
+        held = self.take(cache_file._cache_path, cache_file._index_name, self.INDEX_SLOTS)
         try:
             save(cache_file, key, data)
         finally:
@@ -206,7 +205,7 @@ class CacheLock(numba_event.Listener):
         self._depth -= 1
         if self._depth == 0:
             while self._held:  # a compile that raised never saved
-                self.give(self._held.pop())
+                self.give(self._held.pop()[2])
 
     def install(self):
         """Wrap numba's cache (where it has the methods this relies on; else leave it)."""
@@ -216,7 +215,7 @@ class CacheLock(numba_event.Listener):
         if not all(hasattr(cache, a) for a in ("load_overload", "save_overload", "_index_key")) or not hasattr(
             index, "save"
         ):
-            return False
+            return
         load, save, save_entry, index_key = cache.load_overload, cache.save_overload, index.save, cache._index_key
         digest = compiled_sources_digest()
         cache._index_key = lambda c, sig, codegen: keyed_on_sources(c, index_key(c, sig, codegen), digest)
@@ -224,7 +223,6 @@ class CacheLock(numba_event.Listener):
         cache.save_overload = lambda c, sig, data: self.save_overload(c, sig, data, save)
         index.save = lambda f, key, data: self.save_index_entry(f, key, data, save_entry)
         numba_event.register("numba:compiler_lock", self)
-        return True
 
 
 def compiled_sources_digest(package=None):
