@@ -168,3 +168,37 @@ def test_variants_compiled_in_two_processes_keep_their_own_names(tmp_path):
     first, second = names("2")[0], names("3")[0]  # each compiled at the same point of its process
     assert first != second
     assert names("2", "3") == [first, second]  # both loaded from the cache, each its own
+
+
+def test_each_per_particle_function_is_compiled_once_per_variant(monkeypatch):
+    """A prange body is typed with its index an int64 and, in the parfor's gufunc, a uint64; a
+    per-particle function called with the bare index was compiled for both, twice the bulk of
+    a variant's compile time (measured 2026-12-18, cold 1D Sod: 17 of 77 CPU-s).  The loops
+    that call one are compiled afresh here, uncached, and must ask it for one signature."""
+    import numba
+
+    from sphflow.config import compose
+    from sphflow.engine import force, gather, jit
+    from sphflow.run import build
+
+    fresh = {}
+    specialised = jit.specialised
+
+    def uncached(maker, *key):
+        fn = specialised(maker, *key)
+        if maker in (force._make_force_sums, gather._make_volume_sums):
+            fn = fresh.setdefault((maker, key), numba.njit(parallel=True, fastmath=True)(fn.py_func))
+        return fn
+
+    monkeypatch.setattr(jit, "specialised", uncached)
+    for case in (["+experiment=sod", "scene.n_left=100"], ["+experiment=square", "scene.n_per_side=16"]):
+        build(compose(case)).hydro.start()
+    assert {maker for maker, _ in fresh} == {force._make_force_sums, gather._make_volume_sums}
+    called = 0
+    for fn in fresh.values():
+        for name in ("one", "one_listed", "one_scratch"):
+            callee = fn.py_func.__globals__.get(name)
+            if callee is not None and callee.signatures:
+                called += 1
+                assert len(callee.signatures) == 1, (name, callee.signatures)
+    assert called >= 3  # the force loop's, and the gather's listed (1D) and scratch (2D) ones

@@ -237,7 +237,7 @@ def _make_force_sums(KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION):
     with or without conduction (`_force_one`); the per-particle function is its own compiled
     function (engine.jit, NamedTuple writes)."""
 
-    @njit(fastmath=True, cache=True)
+    @njit(**jit.FAST)
     def per_particle(i, parts, rows, cells, prm):
         return _force_one(i, parts, rows, cells, prm, KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION)
 
@@ -246,10 +246,10 @@ def _make_force_sums(KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION):
         n = parts.x.shape[0]
         pairs = 0
         for i in prange(n):
-            pairs += one(i, parts, rows, cells, prm)  # noqa: F821  bound by jit.calling
+            pairs += one(np.int64(i), parts, rows, cells, prm)  # noqa: F821  bound by jit.calling
         return pairs
 
-    return njit(parallel=True, cache=True, fastmath=True)(jit.calling(force_sums_kd, one=per_particle))
+    return njit(parallel=True, **jit.FAST)(jit.calling(force_sums_kd, one=per_particle))
 
 
 def force_sums(parts, rows, cells, prm, kid, finite=True, settings=ForceSettings(False, False)):

@@ -415,11 +415,11 @@ def _make_volume_sums(KID, DIM, HFROM):
     The per-particle functions are compiled as functions of their own (LLVM inlines them),
     not inlined into the prange body: see engine.jit on writes through NamedTuples."""
 
-    @njit(fastmath=True, cache=True)
+    @njit(**jit.FAST)
     def listed(i, parts, cells, rows, prm):
         return _volume_one_list(i, parts, cells, rows, prm, KID, DIM, HFROM)
 
-    @njit(fastmath=True, cache=True)
+    @njit(**jit.FAST)
     def scratch(i, parts, cells, rows, prm, buf):
         return _volume_one(i, parts, cells, rows, prm, buf, KID, DIM, HFROM)
 
@@ -429,7 +429,7 @@ def _make_volume_sums(KID, DIM, HFROM):
         n_capped = 0
         if DIM == 1:
             for i in prange(n):
-                n_capped += one_listed(i, parts, cells, rows, prm)  # noqa: F821  jit.calling
+                n_capped += one_listed(np.int64(i), parts, cells, rows, prm)  # noqa: F821  jit.calling
             return n_capped
         row_start = rows.row_start
         max_cand = 1
@@ -440,13 +440,11 @@ def _make_volume_sums(KID, DIM, HFROM):
             buf = np.empty((6 if HFROM == H_FROM_VOLUME else 7, max_cand))
             capped = 0
             for i in range(ch * VOLUME_CHUNK, min(n, (ch + 1) * VOLUME_CHUNK)):
-                capped += one_scratch(i, parts, cells, rows, prm, buf)  # noqa: F821  jit.calling
+                capped += one_scratch(np.int64(i), parts, cells, rows, prm, buf)  # noqa: F821  jit.calling
             n_capped += capped
         return n_capped
 
-    return njit(parallel=True, cache=True, fastmath=True)(
-        jit.calling(volume_sums_kd, one_listed=listed, one_scratch=scratch)
-    )
+    return njit(parallel=True, **jit.FAST)(jit.calling(volume_sums_kd, one_listed=listed, one_scratch=scratch))
 
 
 def volume_sums(parts, cells, rows, prm, kid):

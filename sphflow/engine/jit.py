@@ -16,6 +16,9 @@
 Writes through a NamedTuple field inside a prange body are lost (numba issues #5872, #7135,
 #10338), so every parallel loop either unpacks the arrays it writes before its prange or
 calls a per-particle function that is not inlined at numba IR level (`per_particle`).
+Such a call passes the index as `np.int64(i)`: numba types the prange body twice, once with
+the index an int64 and once, in the parfor's gufunc, a uint64, and would compile the
+per-particle function (the bulk of a variant's compile time) for each.
 """
 
 import fcntl
@@ -36,6 +39,12 @@ PARALLEL_MIN_SIMPLE = 100_000
 PARALLEL_MIN_SOLVE = 100_000
 
 _COMPILED = {}
+
+# the pair loops' compile options.  fastmath assumes no NaN, so numba's zero-division check
+# (`x == 0`, which on x86 then reads only the zero flag) also fires on a NaN divisor and raised
+# ZeroDivisionError mid-loop (zsph's NaN first Z on water | air); with numpy's error model a
+# division gives inf or NaN, and the NaN checks between steps (sphflow.run) report it
+FAST = {"fastmath": True, "error_model": "numpy", "cache": True}
 
 
 def run_loop(fn, n, threshold, *args):
