@@ -1,5 +1,6 @@
 """The point blast per scheme and resolution (issue 21): shock radius error (mass density; the
-scheme's own density in brackets), escaped fraction, own-density L1, status.
+scheme's own density in brackets), the error against the similarity solution sampled on the same
+lattice and measured alike (shock_radius_sampled_error), escaped fraction, own-density L1, status.
 
     PYTHONPATH=. python -m analysis.sedov_blast [--sizes 32,64,128] [--dim 2] [--schemes ...] [overrides ...]
 
@@ -38,7 +39,13 @@ def run(size, dim, extra, overrides):
     )
     result = simulate(build(cfg), progress=False)
     err = result.errors
-    keys = ("shock_radius_error", "shock_radius_own_error", "escaped_fraction", "l1_density")
+    keys = (
+        "shock_radius_error",
+        "shock_radius_own_error",
+        "shock_radius_sampled_error",
+        "escaped_fraction",
+        "l1_density",
+    )
     values = {k: err.get(k, err.get(f"{k}_at_failure", float("nan"))) for k in keys}
     return {"status": result.status, "wall_s": round(time.time() - t0, 1), **{k: float(v) for k, v in values.items()}}
 
@@ -59,11 +66,14 @@ def main():
             row = {"size": f"{size}^{args.dim}", "scheme": name, **run(size, args.dim, SCHEMES[name], args.overrides)}
             print(json.dumps(row), flush=True)
             rows.append(row)
-    print("\n| size | scheme | radius error (own) | escaped | L1 rho (own) | status |\n|---|---|---|---|---|---|")
+    print(
+        "\n| size | scheme | radius error (own) | against the sampled blast | escaped | L1 rho (own) | status |"
+        "\n|---|---|---|---|---|---|---|"
+    )
     for r in rows:
         print(
             f"| {r['size']} | {r['scheme']} | {100 * r['shock_radius_error']:+.1f}% ({100 * r['shock_radius_own_error']:+.1f}%) "
-            f"| {100 * r['escaped_fraction']:.1f}% | {r['l1_density']:.3g} | {r['status'][:60]} |"
+            f"| {100 * r['shock_radius_sampled_error']:+.1f}% | {100 * r['escaped_fraction']:.1f}% | {r['l1_density']:.3g} | {r['status'][:60]} |"
         )
 
 

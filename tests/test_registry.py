@@ -209,7 +209,13 @@ NAN_AT_T0 = {
         "shock_radius",
         "shock_radius_error",
     },
-    "sedov": {"shock_radius_error", "shock_radius_own_error", "l1_density"},
+    "sedov": {
+        "shock_radius_error",
+        "shock_radius_own_error",
+        "shock_radius_sampled",
+        "shock_radius_sampled_error",
+        "l1_density",
+    },
     "khi": {"growth_rate"},
     "plate_impact": {"plateau_pressure_error", "spall_position"},  # no plateau, no gap yet
 }

@@ -46,9 +46,10 @@ import numpy as np
 import pytest
 
 from sphflow.config import compose
+from sphflow.engine.kernels import M4, lattice_sum
 from sphflow.exact.sedov import sedov_profile, sedov_solution, shock_radius
 from sphflow.run import build
-from sphflow.scenes.sedov import peak_position, radial_profile
+from sphflow.scenes.sedov import peak_position, radial_profile, sampled_blast
 
 from .conftest import run_one_thread
 
@@ -131,6 +132,27 @@ def test_3d_scene_builds_and_steps():
     assert np.isfinite(hydro.p.x).all()
 
 
+@pytest.mark.parametrize(
+    "dim, n, behind, inside", [(2, 64, 0.032, -0.0323), (2, 128, 0.014, -0.0177), (3, 32, 0.28, -0.0428)]
+)
+def test_the_estimator_puts_the_sampled_blast_inside_R(dim, n, behind, inside):
+    """The similarity solution sampled on the lattice and smoothed like a run (sampled_blast):
+    its ambient density is the lattice's kernel sum, behind the front (0.6-0.85 R) it departs
+    from the exact profile by `behind` on average (measured; first order in h), and the shell-median peak lies `inside` R (measured; 256^2: -1.27%), the
+    floor of what shock_radius_error can show at this size."""
+    sol, t = sedov_solution(5.0 / 3.0, dim), 0.1 if dim == 2 else 0.05
+    R = float(sol.radius(t))
+    x, rho = sampled_blast(sol, n, dim, t, 1.0, 1.0, M4, 1.2)
+    r = np.sqrt((x * x).sum(axis=1))
+    ambient = r > R + 2.0 * 1.2 / n + 1e-9  # beyond a kernel support of the front
+    np.testing.assert_allclose(rho[ambient], lattice_sum(M4, dim, 1.2), rtol=1e-12)
+    shell = (r > 0.6 * R) & (r < 0.85 * R)
+    relative = np.abs(rho[shell] / sol.profile(r[shell], t)["density"] - 1.0)
+    assert relative.mean() == pytest.approx(behind, rel=0.1)
+    r_peak = peak_position(*radial_profile(r, rho, 1.0 / n, 0.5, "median"))[0]
+    assert r_peak / R - 1.0 == pytest.approx(inside, abs=2e-3)
+
+
 def test_shell_median_ignores_a_single_spike():
     """One particle at 100x the post-shock 4 (zsph at eta 1.19 reached 900x) in a shell of 80 moves
     the shell mean past the shock's and the median not at all."""
@@ -167,6 +189,10 @@ def test_density_independent_blasts_at_32():
     assert -0.03 < error["zsph 0.5"] < -0.005  # measured -1.8%
     assert -0.035 < error["zsph 0.1"] < -0.015  # measured -2.6%
     assert -0.02 < error["ssph"] < 0.0  # measured -1.2% (no conduction: -5.3%)
+    # against the similarity solution measured alike (3.7% inside R at 32^2): each front is ahead
+    sampled = {name: run[4]["shock_radius_sampled_error"] for name, run in runs.items()}
+    for name, measured in (("disph", 0.029), ("zsph 0.5", 0.020), ("zsph 0.1", 0.011), ("ssph", 0.026)):
+        assert sampled[name] == pytest.approx(measured, abs=0.004), name
     for name in ("disph", "zsph 0.5", "zsph 0.1", "ssph"):
         assert escaped[name] < 0.002, name  # measured 0
     # the own density's ring ahead of the front (module docstring) at alpha 0.5 and 1, not 0.1
@@ -185,22 +211,46 @@ def test_the_blast_needs_the_number_density_h_and_conduction():
 
 @pytest.mark.slow
 def test_density_independent_blasts_at_64():
-    """64^2 (~30-50 s each): the issue-21 size.  Radius within 3% and nothing escaped for disph
-    and zsph (alpha 0.5, 0.1); zsph's error shrinks from 32^2, disph's stays at -1%."""
+    """64^2 (4-8 s each on a free core): the issue-21 size.  Radius within 3% and nothing
+    escaped for disph and zsph (alpha 0.5, 0.1); the raw error stays near -1% from 32^2 as
+    ssph's does, since the estimator puts the exact blast 3.2% inside R here; against that
+    (shock_radius_sampled_error) each front is 2.3-2.5% ahead."""
     measured = {
-        "disph": (("scheme=disph",), -0.010, -0.009),
-        "zsph 0.5": (("scheme=zsph", "scheme.alpha=0.5"), -0.009, -0.018),
-        "zsph 0.1": (("scheme=zsph", "scheme.alpha=0.1"), -0.008, -0.026),
+        "disph": (("scheme=disph",), -0.010, -0.009, 0.0231),
+        "zsph 0.5": (("scheme=zsph", "scheme.alpha=0.5"), -0.009, -0.018, 0.0240),
+        "zsph 0.1": (("scheme=zsph", "scheme.alpha=0.1"), -0.008, -0.026, 0.0249),
     }
-    for name, (extra, at_64, at_32) in measured.items():
+    for name, (extra, at_64, at_32, sampled) in measured.items():
         status, info, errors = sedov(*extra)[2:]
         assert status == "completed", name
         assert errors["shock_radius_error"] == pytest.approx(at_64, abs=0.005), name
+        assert errors["shock_radius_sampled_error"] == pytest.approx(sampled, abs=0.004), name
         assert abs(errors["shock_radius_error"]) < 0.03 and errors["escaped_fraction"] < 0.002, name  # measured 0
         if name != "disph":
             assert abs(errors["shock_radius_error"]) < 0.7 * abs(at_32), name
     no_conduction = sedov("scheme=disph", "conduction.alpha=0")[4]
     assert 0.02 < no_conduction["escaped_fraction"] < 0.04  # measured 0.028
+
+
+@pytest.mark.slow
+def test_density_independent_blasts_converge_at_128():
+    """128^2 (26 s disph, 54 s zsph 0.5 on a free core): against the sampled blast the front's
+    lead falls from 2.3-2.4% at 64^2 to 0.7%, and the own density's ring ahead of the front
+    halves with h (disph +33%, +17.5%, +9.6%, +4.5% from 32^2 to 256^2); escaped 0.2% and
+    0.15%, under the issue's 1%.  At 256^2 (230-500 s, not run here) the raw error falls to
+    -0.64% (disph), -0.43% (zsph 0.5), -0.48% (ssph) while the lead stays at 0.6-0.9%."""
+    for extra, sampled, escaped in (
+        (("scheme=disph",), 0.0074, 0.0020),
+        (("scheme=zsph", "scheme.alpha=0.5"), 0.0072, 0.0015),
+    ):
+        status, info, errors = sedov(*extra, "scene.n_per_side=128")[2:]
+        assert status == "completed", extra
+        assert errors["shock_radius_sampled_error"] == pytest.approx(sampled, abs=0.003), extra
+        assert errors["shock_radius_sampled_error"] < 0.5 * 0.023, extra  # the 64^2 lead, halved
+        assert abs(errors["shock_radius_error"]) < 0.02, extra  # measured -1.04%, -1.06%
+        assert errors["escaped_fraction"] <= 2.0 * escaped, extra
+        if extra == ("scheme=disph",):
+            assert 0.07 < errors["shock_radius_own_error"] < 0.12  # measured +9.6% (64^2: +17.5%)
 
 
 @pytest.mark.slow

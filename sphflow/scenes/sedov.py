@@ -17,6 +17,14 @@ particles at a front reach 40-900x the post-shock density and moved the shell me
 to 10% under 1e-7 changes of eta):
   shock_radius        position of the profile's peak (a parabola through the peak shell and
                       its two neighbours); shock_radius_error = shock_radius / R(t) - 1
+  shock_radius_sampled  the same estimator applied to the similarity solution itself, sampled
+                      on the run's lattice (each lattice point moved radially to the radius that
+                      encloses its mass) and smoothed with the run's kernel, eta and
+                      h = eta (m / rho)^(1/d): where the estimator puts an exact blast.  A kernel
+                      of width ~h smears the one-sided peak at R inwards, so this lies 3.2%
+                      inside R at 64^2 and 1.8% at 128^2 (docs/scenes/sedov.md); the raw error
+                      cannot converge faster.  shock_radius_sampled_error = shock_radius /
+                      shock_radius_sampled - 1 compares like with like
   shock_radius_own_error  the same from the scheme's own density m / V: for disph it peaks a
                       kernel support ahead of the front, where cold particles at rest with a hot
                       one in their kernel get V = U / y ~ 1e-6 of their share
@@ -50,6 +58,7 @@ from typing import Optional
 import numpy as np
 
 from ..engine.box import Box
+from ..engine.kernels import kernel_values
 from ..exact.sedov import sedov_solution
 from ..options import at_least, number, positive
 from ..registry import SCENES, ConfigError
@@ -94,6 +103,42 @@ def radial_profile(r, values, width, r_max, statistic="mean"):
     full = counts > 0
     medians[full] = 0.5 * (v[lo[full]] + v[hi[full]])
     return 0.5 * (edges[:-1] + edges[1:]), medians
+
+
+def sampled_blast(solution, n, dim, t, energy, rho0, kernel_id, eta):
+    """Positions (cubic_lattice(n, dim), each point moved radially so that the mass of the
+    similarity solution inside its new radius equals the lattice's inside its old one) and the
+    mass density sum_j m_j W(r_ij, h_i), h_i = eta (m / rho_exact)^(1/d), of those with
+    R / 2 < r < 3 R / 2: the similarity solution as the scene's estimator sees it
+    (numpy and scipy: run once per run, at the end)."""
+    from scipy.spatial import cKDTree  # imported here: every plug-in module is imported at start-up
+
+    R = float(solution.radius(t, energy, rho0))
+    x0 = cubic_lattice(n, dim)
+    r0 = np.sqrt((x0 * x0).sum(axis=1))
+    grid = np.linspace(0.0, R, 100_001)
+    with np.errstate(divide="ignore"):  # u = p / rho at the centre, rho = 0: not used
+        rho = solution.profile(grid[:-1], t, energy, rho0)["density"]
+    shell = grid[:-1] ** (dim - 1) * rho
+    # enclosed mass / (solid angle rho0), normalised so that all the swept mass R^d / d lies inside R
+    enclosed = np.concatenate(([0.0], np.cumsum(0.5 * (shell[1:] + shell[:-1]) * np.diff(grid[:-1]))))
+    enclosed *= R**dim / dim / enclosed[-1]
+    swept = r0 < R
+    r = r0.copy()
+    r[swept] = np.interp(r0[swept] ** dim / dim, enclosed, grid[:-1])
+    x = x0 * np.divide(r, r0, out=np.ones_like(r), where=r0 > 0)[:, None]
+    m = rho0 / n**dim
+    h = eta * (m / solution.profile(r, t, energy, rho0)["density"]) ** (1.0 / dim)
+    band = np.flatnonzero((r > 0.5 * R) & (r < 1.5 * R))
+    tree = cKDTree(x + 0.5, boxsize=1.0)  # the periodic unit box
+    neighbours = tree.query_ball_point(x[band] + 0.5, 2.0 * h[band])
+    counts = np.array([len(js) for js in neighbours])
+    i = np.repeat(band, counts)
+    d = x[np.concatenate(neighbours)] - x[i]
+    d -= np.round(d)
+    q = np.sqrt((d * d).sum(axis=1)) / h[i]
+    w = kernel_values(q, 1.0, kernel_id, dim)[0] / h[i] ** dim  # W(r, h) = h^-d W(r / h, 1)
+    return x[band], m * np.bincount(np.repeat(np.arange(band.size), counts), weights=w, minlength=band.size)
 
 
 def peak_position(centres, means):
@@ -170,6 +215,18 @@ class Sedov(Scene):
         box = Box(np.full(dim, -0.5), np.full(dim, 0.5), np.ones(dim, dtype=bool))
         return InitialConditions(x=x, v=np.zeros_like(x), m=m, u=u, spacing=np.full(x.shape[0], self.dx), box=box)
 
+    def sampled_radius(self, t):
+        """shock_radius of the similarity solution sampled on this lattice (sampled_blast); nan at
+        t = 0 or before attach_kernel."""
+        if not t > 0 or self.kernel_id is None:
+            return float("nan")
+        cfg = self.cfg
+        n = int(cfg.n_per_side)
+        args = (self.solution, n, self.dim, float(t), float(cfg.energy), float(cfg.rho0), self.kernel_id, self.eta)
+        x, density = sampled_blast(*args)
+        r = np.sqrt((x * x).sum(axis=1))
+        return peak_position(*radial_profile(r, density, self.dx, 0.5, "median"))[0]
+
     def exact(self, r, t):
         return self.solution.profile(r, t, self.cfg.energy, self.cfg.rho0, self.cfg.p0)
 
@@ -197,11 +254,14 @@ class Sedov(Scene):
         # a kernel support of the ambient gas (median h) ahead of R: the smeared front does not count
         support = 2.0 * float(np.median(fields["smoothing_length"]))
         escaped = (r > R + support) & (speed > 0.1 * v_post)
+        r_sampled = self.sampled_radius(t)
         return {
             "shock_radius": r_peak,
             "shock_radius_exact": R,
             "shock_radius_error": r_peak / R - 1.0 if R > 0 else float("nan"),  # t = 0: no shock yet
             "shock_radius_own_error": r_own / R - 1.0 if R > 0 else float("nan"),
+            "shock_radius_sampled": r_sampled,
+            "shock_radius_sampled_error": r_peak / r_sampled - 1.0 if R > 0 else float("nan"),
             "peak_density_ratio": rho_peak / rho_jump,
             "l1_density": (
                 float(np.mean(np.abs(fields["density"][sel] - exact["density"]))) if sel.any() else float("nan")
