@@ -30,6 +30,11 @@ moving (PYTHONPATH=. python -m analysis.sedov_blast):
   48^3   zsph 0.5     -0.9% (+22%)        0         0.68
   48^3   zsph 0.1     -1.7% (-1.5%)       0         0.39
 
+Against the similarity solution sampled on the same lattice and measured alike (sampled_blast:
+itself 3.7%, 3.2%, 1.8%, 1.3% inside R at 32^2-256^2, 4.3% and 2.7% at 32^3 and 48^3) each
+front leads by 1.1-2.9% at 32^2, 1.9-2.5% at 64^2, 0.7-0.8% at 128^2, 0.5-0.9% at 256^2 (raw
+error there -0.4 .. -0.7%), 1.3-2.4% at 32^3, 1.9-2.2% at 48^3 (docs/scenes/sedov.md).
+
 Without conduction (conduction.alpha=0): 64^2 ssph -1.2% / 0.1%, disph -1.0% / 2.8%, zsph 0.5
 -1.1% / 2.5%, zsph 0.1 -2.6% / 1.1% (the lattice diagonals' jets of hot particles, up to 1.3 R;
 128^2 disph 4.0%); 32^2 ssph -5.3%; 32^3 disph -8.8%, zsph 0.5 -6.5%, zsph 0.1 -7.7%, ssph
