@@ -33,7 +33,7 @@ moving (PYTHONPATH=. python -m analysis.sedov_blast):
 Against the similarity solution sampled on the same lattice and measured alike (sampled_blast:
 itself 3.7%, 3.2%, 1.8%, 1.3% inside R at 32^2-256^2, 4.3% and 2.7% at 32^3 and 48^3) each
 front leads by 1.1-2.9% at 32^2, 1.9-2.5% at 64^2, 0.7-0.8% at 128^2, 0.5-0.9% at 256^2 (raw
-error there -0.4 .. -0.7%), 1.3-2.4% at 32^3, 1.9-2.2% at 48^3 (docs/scenes/sedov.md).
+error there -0.4 .. -0.7%), 1.3-2.4% at 32^3, 1.0-2.2% at 48^3 (docs/scenes/sedov.md).
 
 Without conduction (conduction.alpha=0): 64^2 ssph -1.2% / 0.1%, disph -1.0% / 2.8%, zsph 0.5
 -1.1% / 2.5%, zsph 0.1 -2.6% / 1.1% (the lattice diagonals' jets of hot particles, up to 1.3 R;

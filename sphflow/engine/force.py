@@ -42,22 +42,20 @@ class FactorParams(NamedTuple):
     dim: int
 
 
-class ForceSettings(NamedTuple):
-    """Which force loop (force_sums): offset, the grad-h offset P_i (Q_j - a_j F_i) of an h
-    condition not from the volume (weights parts.hw, factors parts.g_off); visc_mass, the
-    viscosity's pair weight m_i m_j / mean(parts.rho_visc) instead of V_i V_j rho_h."""
-
-    offset: bool
-    visc_mass: bool
-
-
 class ForceParams(NamedTuple):
     """The artificial viscosity's coefficients (module docstring; av_alpha is alpha_max when
-    the coefficient evolves, engine.viscosity) and the conduction coefficient alpha_u (0: off)."""
+    the coefficient evolves, engine.viscosity), the conduction coefficient alpha_u (0: off), and
+    which terms the h condition needs: offset, the grad-h offset P_i (Q_j - a_j F_i) of an h
+    not from the volume (weights parts.hw, factors parts.g_off); visc_mass, the viscosity's pair
+    weight m_i m_j / mean(parts.rho_visc) instead of V_i V_j rho_h.  Read at run time, not
+    compiled in: each is a branch the same way for every pair, and a loop per combination cost
+    a compile each (24 force loops in the test suite)."""
 
     av_alpha: float
     av_beta: float
     cond_alpha: float
+    offset: bool = False
+    visc_mass: bool = False
 
 
 @njit(parallel=True, cache=True)
@@ -133,16 +131,19 @@ def _pair_weight(m_i, m_j, vol_i, vol_j, rho_i, rho_j, visc_mass):
 
 
 @njit(inline="always", cache=True)
-def _force_one(i, parts, rows, cells, prm, kid, dim, branchless, offset, visc_mass, conduction):
+def _force_one(i, parts, rows, cells, prm, kid, dim, branchless):
     x, v, h, hinv, gnorm, m = parts.x, parts.v_pred, parts.h, parts.hinv, parts.gnorm, parts.m
     vol, cs, p_fac, q_w, balsara = parts.vol, parts.cs, parts.p_fac, parts.q_w, parts.balsara
+    offset, visc_mass, cond_alpha = prm.offset, prm.visc_mass, prm.cond_alpha
+    conduction = cond_alpha > 0.0
     rho = parts.rho_visc if visc_mass else parts.rho
     g_off, hw = parts.g_off, parts.hw
     row_start, pair_j, pair_n = rows.row_start, rows.j, rows.count
     length, periodic = cells.length, cells.periodic
     av_alpha, av_beta = prm.av_alpha, prm.av_beta
+    p, u, cond_lim = parts.p, parts.u, parts.cond_lim
+    p_i = u_i = cl_i = 0.0
     if conduction:
-        p, u, cond_lim, cond_alpha = parts.p, parts.u, parts.cond_lim, prm.cond_alpha
         p_i, u_i, cl_i = p[i], u[i], cond_lim[i]
     a0 = 0.0
     a1 = 0.0
@@ -232,17 +233,16 @@ def _force_one(i, parts, rows, cells, prm, kid, dim, branchless, offset, visc_ma
     return count
 
 
-def _make_force_sums(KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION):
-    """force_sums compiled for one kernel, dimension, viscosity branch form, ForceSettings and
-    with or without conduction (`_force_one`); the per-particle function is its own compiled
-    function (engine.jit, NamedTuple writes)."""
+def _make_force_sums(KID, DIM, BRANCHLESS):
+    """force_sums compiled for one kernel, dimension and viscosity branch form (`_force_one`);
+    the per-particle function is its own compiled function (engine.jit, NamedTuple writes)."""
 
     @njit(**jit.FAST)
     def per_particle(i, parts, rows, cells, prm):
-        return _force_one(i, parts, rows, cells, prm, KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION)
+        return _force_one(i, parts, rows, cells, prm, KID, DIM, BRANCHLESS)
 
     def force_sums_kd(parts, rows, cells, prm):
-        KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION  # noqa: B018  the cache key (engine.jit.calling)
+        KID, DIM, BRANCHLESS  # noqa: B018  the cache key (engine.jit.calling)
         n = parts.x.shape[0]
         pairs = 0
         for i in prange(n):
@@ -252,7 +252,7 @@ def _make_force_sums(KID, DIM, BRANCHLESS, OFFSET, VISC_MASS, CONDUCTION):
     return njit(parallel=True, **jit.FAST)(jit.calling(force_sums_kd, one=per_particle))
 
 
-def force_sums(parts, rows, cells, prm, kid, finite=True, settings=ForceSettings(False, False)):
+def force_sums(parts, rows, cells, prm, kid, finite=True):
     """Accelerations, dU/dt, the signal velocity and the compression rate
     D_i = sum_j V_j v_ij . gradW_ij (FORMULATION.md; mean gradient), which integrated schemes
     need for (27) and (39), into parts.acc, dudt, vsig, compression.  Returns the pair count.
@@ -260,21 +260,13 @@ def force_sums(parts, rows, cells, prm, kid, finite=True, settings=ForceSettings
     `force_factors`.  The pressure term uses each particle's own kernel gradient,
     P_i Q_j gradW(h_i) + P_j Q_i gradW(h_j) (the grad-h form; antisymmetric), the viscosity the
     mean gradient.  `finite` (force_factors' result) allows the branch-free viscosity.
-    `settings` (ForceSettings): the grad-h offset P_i (Q_j - a_j F_i) of an h condition not from
-    the volume, and the viscosity's density rho_visc (the h condition's m_i n_i / a_i: with
-    rho = m / V the weight V_i V_j rho_h vanishes with the smaller V).
+    `prm` (ForceParams): the coefficients, the grad-h offset P_i (Q_j - a_j F_i) of an h
+    condition not from the volume, and the viscosity's density rho_visc (the h condition's
+    m_i n_i / a_i: with rho = m / V the weight V_i V_j rho_h vanishes with the smaller V).
     With prm.cond_alpha > 0 the energy equation gets artificial conduction of the specific
     internal energy parts.u (Price 2008; signal speed sqrt(|p_i - p_j| / rho_bar), which
     vanishes across a contact in pressure equilibrium; limiter parts.cond_lim, engine.viscosity;
     rho_bar and the pair weight with the viscosity's density).
     """
-    fn = jit.specialised(
-        _make_force_sums,
-        int(kid),
-        parts.x.shape[1],
-        bool(finite),
-        bool(settings.offset),
-        bool(settings.visc_mass),
-        prm.cond_alpha > 0.0,
-    )
+    fn = jit.specialised(_make_force_sums, int(kid), parts.x.shape[1], bool(finite))
     return jit.run_loop(fn, parts.x.shape[0], jit.PARALLEL_MIN_PAIRS, parts, rows, cells, prm)

@@ -95,18 +95,18 @@ class Hydro:
             return self.p.m
         return z
 
-    def _force_settings(self):
-        """force.ForceSettings: the grad-h offset (standard form, h not from the volume) and the
-        viscosity density of the h condition, m_i n_i / a_i (into p.rho_visc)."""
+    def _force_switches(self):
+        """(offset, visc_mass) of force.ForceParams: the grad-h offset (standard form, h not from
+        the volume) and the viscosity density of the h condition, m_i n_i / a_i (into p.rho_visc)."""
         mode = self.h_condition()
         if mode == gather.H_FROM_VOLUME:
-            return force.ForceSettings(False, False)
+            return False, False
         ps = self.p
         if mode == gather.H_FROM_NUMBER:
             np.multiply(ps.m, ps.h_dens, out=ps.rho_visc)
         else:
             np.copyto(ps.rho_visc, ps.h_dens)
-        return force.ForceSettings(self.scheme.force_form == force.FORM_STANDARD, True)
+        return self.scheme.force_form == force.FORM_STANDARD, True
 
     def _gather(self, slack):
         """Rebuild the grid and gather y (and h); widen the grid while some h wants more room."""
@@ -151,7 +151,7 @@ class Hydro:
         self.scheme.volumes(self)
         np.divide(ps.u_pred, ps.m, out=ps.u)
         self.eos.evaluate(ps.rho, ps.u, ps.p, ps.cs, ps.material)
-        settings = self._force_settings()
+        offset, visc_mass = self._force_switches()
         parts = ps.loop_view(hw=self._h_weights(ps.z))
         factors = force.FactorParams(
             int(self.scheme.force_form), bool(prm.balsara and ps.dim > 1), int(prm.kernel_id), int(ps.dim)
@@ -163,9 +163,8 @@ class Hydro:
             viscosity.update_alpha(alpha, ps.div, div_prev, ps.cs, ps.h, dt, prm.av_switch)
             viscosity.apply_alpha(ps.balsara, ps.cond_lim, alpha, prm.av_switch)
         g = self.grid
-        self.pair_count += force.force_sums(
-            parts, g.pairs.rows, g.cells, self._force_params, prm.kernel_id, finite, settings
-        )
+        coefficients = self._force_params._replace(offset=offset, visc_mass=visc_mass)
+        self.pair_count += force.force_sums(parts, g.pairs.rows, g.cells, coefficients, prm.kernel_id, finite)
         self.scheme.after_forces(self)
 
     def _threaded(self, fn, *args, threshold=None):
