@@ -3,6 +3,7 @@
 import functools
 import math
 import os
+import re
 
 import numba
 import numpy as np
@@ -221,6 +222,14 @@ NAN_AT_T0 = {
 }
 
 
+def readme_error_measures(scene):
+    """The names in the last column of the README's scene table, row `scene`."""
+    with open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "README.md")) as f:
+        rows = [line for line in f if line.startswith(f"| `{scene}` (")]
+    assert len(rows) == 1, f"README.md's scene table has {len(rows)} rows for {scene}"
+    return set(re.findall(r"`([a-z0-9_]+)`", rows[0].rstrip().rstrip("|").rsplit(" | ", 1)[1]))
+
+
 @pytest.mark.parametrize("scene", SCENES.names())
 def test_every_scene_writes_its_picture_and_error_measures(scene, tmp_path):
     """Three steps of each experiment through run_experiment: the picture beside run.nc, and
@@ -244,6 +253,10 @@ def test_every_scene_writes_its_picture_and_error_measures(scene, tmp_path):
         }
         errors = scene_obj.errors(fields, 0.0)
         assert errors, f"scene {scene} has no error measures"
+        listed = readme_error_measures(scene)
+        assert set(errors) == listed, (
+            f"README.md scene table, {scene}: missing {sorted(set(errors) - listed)}, not measured {sorted(listed - set(errors))}"
+        )
         undefined = NAN_AT_T0.get(scene, set())
         assert undefined <= set(errors)
         assert ds.attrs["t_at_failure"] == 0.0
