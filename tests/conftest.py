@@ -55,11 +55,13 @@ def relative_change(series):
     return abs(series[-1] - series[0]) / abs(series[0])
 
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
 def start_long_sod(out_dir, *overrides, snapshots=1):
     """`python -m sphflow` on a long Sod run (n_left 1600, 40 snapshots, one thread, no picture)
     writing into out_dir, returned once it has written `snapshots` snapshots and still runs;
     proc.args is the command, to run again (a restart)."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     command = [
         sys.executable,
         "-m",
@@ -73,7 +75,7 @@ def start_long_sod(out_dir, *overrides, snapshots=1):
         f"hydra.run.dir={out_dir}",
         *overrides,
     ]
-    proc = subprocess.Popen(command, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(glob.glob(os.path.join(str(out_dir), "snapshots", "*.nc"))) < snapshots:
         time.sleep(0.02)

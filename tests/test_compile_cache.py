@@ -187,7 +187,9 @@ def test_each_per_particle_function_is_compiled_once_per_variant(monkeypatch):
     def uncached(maker, *key):
         fn = specialised(maker, *key)
         if maker in (force._make_force_sums, gather._make_volume_sums):
-            fn = fresh.setdefault((maker, key), numba.njit(parallel=True, fastmath=True)(fn.py_func))
+            if (maker, key) not in fresh:  # the engine's options, without its disk cache
+                fresh[maker, key] = numba.njit(parallel=True, **{**jit.FAST, "cache": False})(fn.py_func)
+            fn = fresh[maker, key]
         return fn
 
     monkeypatch.setattr(jit, "specialised", uncached)

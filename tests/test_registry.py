@@ -224,7 +224,7 @@ NAN_AT_T0 = {
 
 def readme_error_measures(scene):
     """The names in the last column of the README's scene table, row `scene`."""
-    with open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "README.md")) as f:
+    with open(os.path.join(ROOT, "README.md")) as f:
         rows = [line for line in f if line.startswith(f"| `{scene}` (")]
     assert len(rows) == 1, f"README.md's scene table has {len(rows)} rows for {scene}"
     return set(re.findall(r"`([a-z0-9_]+)`", rows[0].rstrip().rstrip("|").rsplit(" | ", 1)[1]))

@@ -48,8 +48,8 @@ class ForceParams(NamedTuple):
     which terms the h condition needs: offset, the grad-h offset P_i (Q_j - a_j F_i) of an h
     not from the volume (weights parts.hw, factors parts.g_off); visc_mass, the viscosity's pair
     weight m_i m_j / mean(parts.rho_visc) instead of V_i V_j rho_h.  Read at run time, not
-    compiled in: each is a branch the same way for every pair, and a loop per combination cost
-    a compile each (24 force loops in the test suite)."""
+    compiled in: each branch goes the same way for every pair, and every combination compiled
+    would be a loop more to compile (docs/engine.md)."""
 
     av_alpha: float
     av_beta: float

@@ -95,18 +95,19 @@ class Hydro:
             return self.p.m
         return z
 
-    def _force_switches(self):
-        """(offset, visc_mass) of force.ForceParams: the grad-h offset (standard form, h not from
-        the volume) and the viscosity density of the h condition, m_i n_i / a_i (into p.rho_visc)."""
+    def _force_coefficients(self):
+        """force.ForceParams of this evaluation: the run's coefficients, the grad-h offset
+        (standard form, h not from the volume) and the viscosity density of the h condition,
+        m_i n_i / a_i (into p.rho_visc)."""
         mode = self.h_condition()
         if mode == gather.H_FROM_VOLUME:
-            return False, False
+            return self._force_params
         ps = self.p
         if mode == gather.H_FROM_NUMBER:
             np.multiply(ps.m, ps.h_dens, out=ps.rho_visc)
         else:
             np.copyto(ps.rho_visc, ps.h_dens)
-        return self.scheme.force_form == force.FORM_STANDARD, True
+        return self._force_params._replace(offset=self.scheme.force_form == force.FORM_STANDARD, visc_mass=True)
 
     def _gather(self, slack):
         """Rebuild the grid and gather y (and h); widen the grid while some h wants more room."""
@@ -151,7 +152,7 @@ class Hydro:
         self.scheme.volumes(self)
         np.divide(ps.u_pred, ps.m, out=ps.u)
         self.eos.evaluate(ps.rho, ps.u, ps.p, ps.cs, ps.material)
-        offset, visc_mass = self._force_switches()
+        coefficients = self._force_coefficients()
         parts = ps.loop_view(hw=self._h_weights(ps.z))
         factors = force.FactorParams(
             int(self.scheme.force_form), bool(prm.balsara and ps.dim > 1), int(prm.kernel_id), int(ps.dim)
@@ -163,7 +164,6 @@ class Hydro:
             viscosity.update_alpha(alpha, ps.div, div_prev, ps.cs, ps.h, dt, prm.av_switch)
             viscosity.apply_alpha(ps.balsara, ps.cond_lim, alpha, prm.av_switch)
         g = self.grid
-        coefficients = self._force_params._replace(offset=offset, visc_mass=visc_mass)
         self.pair_count += force.force_sums(parts, g.pairs.rows, g.cells, coefficients, prm.kernel_id, finite)
         self.scheme.after_forces(self)
 

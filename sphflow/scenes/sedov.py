@@ -111,34 +111,36 @@ def sampled_blast(solution, n, dim, t, energy, rho0, kernel_id, eta):
     mass density sum_j m_j W(r_ij, h_i), h_i = eta (m / rho_exact)^(1/d), of those with
     R / 2 < r < 3 R / 2: the similarity solution as the scene's estimator sees it
     (numpy and scipy: run once per run, at the end)."""
-    from scipy.spatial import cKDTree  # imported here: every plug-in module is imported at start-up
+    # scipy imported here: every plug-in module is imported at start-up
+    from scipy.spatial import cKDTree
 
     R = float(solution.radius(t, energy, rho0))
     x0 = cubic_lattice(n, dim)
     r0 = np.sqrt((x0 * x0).sum(axis=1))
-    grid = np.linspace(0.0, R, 100_001)
+    from scipy.integrate import cumulative_trapezoid
+
+    radii = np.linspace(0.0, R, 100_001)[:-1]  # up to R, not at it (the profile is ambient there)
     with np.errstate(divide="ignore"):  # u = p / rho at the centre, rho = 0: not used
-        rho = solution.profile(grid[:-1], t, energy, rho0)["density"]
-    shell = grid[:-1] ** (dim - 1) * rho
+        rho = solution.profile(radii, t, energy, rho0)["density"]
     # enclosed mass / (solid angle rho0), normalised so that all the swept mass R^d / d lies inside R
-    enclosed = np.concatenate(([0.0], np.cumsum(0.5 * (shell[1:] + shell[:-1]) * np.diff(grid[:-1]))))
+    enclosed = cumulative_trapezoid(radii ** (dim - 1) * rho, radii, initial=0.0)
     enclosed *= R**dim / dim / enclosed[-1]
     swept = r0 < R
     r = r0.copy()
-    r[swept] = np.interp(r0[swept] ** dim / dim, enclosed, grid[:-1])
+    r[swept] = np.interp(r0[swept] ** dim / dim, enclosed, radii)
     x = x0 * np.divide(r, r0, out=np.ones_like(r), where=r0 > 0)[:, None]
     m = rho0 / n**dim
     h = eta * (m / solution.profile(r, t, energy, rho0)["density"]) ** (1.0 / dim)
     band = np.flatnonzero((r > 0.5 * R) & (r < 1.5 * R))
     tree = cKDTree(x + 0.5, boxsize=1.0)  # the periodic unit box
     neighbours = tree.query_ball_point(x[band] + 0.5, 2.0 * h[band])
-    counts = np.array([len(js) for js in neighbours])
-    i = np.repeat(band, counts)
+    row = np.repeat(np.arange(band.size), [len(js) for js in neighbours])  # pair -> its band particle
+    i = band[row]
     d = x[np.concatenate(neighbours)] - x[i]
     d -= np.round(d)
     q = np.sqrt((d * d).sum(axis=1)) / h[i]
     w = kernel_values(q, 1.0, kernel_id, dim)[0] / h[i] ** dim  # W(r, h) = h^-d W(r / h, 1)
-    return x[band], m * np.bincount(np.repeat(np.arange(band.size), counts), weights=w, minlength=band.size)
+    return x[band], m * np.bincount(row, weights=w, minlength=band.size)
 
 
 def peak_position(centres, means):
