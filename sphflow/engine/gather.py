@@ -102,7 +102,7 @@ def _pair_weight(r2, i, j, h, norm_i, hinv_i, kid, dim):
 
 
 @njit(inline="always", cache=True)
-def _volume_one_list(i, parts, cells, rows, prm, kid, dim, h_from):
+def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
     """The gather for particle i without scratch (1D: short rows); returns 1 if its h hit the cap.
 
     The scan takes the sums at the starting h and fills row i of the pair list; further
@@ -112,7 +112,14 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim, h_from):
     cell_of, cell_start, nbr_ptr, nbr_cells = cells.cell_of, cells.cell_start, cells.nbr_ptr, cells.nbr_cells
     length, periodic = cells.length, cells.periodic
     row_start, pair_j, pair_n, pair_w, h_cap = rows.row_start, rows.j, rows.count, rows.w, rows.h_cap
-    eta, adaptive, h_tol, max_iter, store_w = prm.eta, prm.adaptive, prm.h_tol, prm.max_iter, prm.store_w
+    eta, adaptive, h_tol, max_iter, store_w, h_from = (
+        prm.eta,
+        prm.adaptive,
+        prm.h_tol,
+        prm.max_iter,
+        prm.store_w,
+        prm.h_from,
+    )
     sigma = SIGMA[kid, dim - 1]
     hi = h[i]
     cap = h_cap[i]
@@ -272,22 +279,31 @@ VOLUME_CHUNK = 64
 def _h_sums(buf, nloc, hinv, kid, dim, h_from):
     """sum_k Z_k f(s_k), sum_k Z_k (d f + s f')(s_k) and the count of s_k < 1, s_k = r_k / H,
     over the scratch list (rows r, Z), and the same two sums with the h condition's weights a
-    (row 6) unless h_from is the volume's; branch-free, so the compiler vectorises it."""
+    (row 6) unless h_from is the volume's.  One branch-free loop for each case, so that the
+    compiler vectorises either with h_from read at run time."""
     sf = 0.0
     sh = 0.0
     af = 0.0
     ah = 0.0
     cnt = 0
+    if h_from == H_FROM_VOLUME:
+        for k in range(nloc):
+            s = buf[0, k] * hinv
+            f, df = shape_clamped(s, kid)
+            zk = buf[1, k]
+            sf += zk * f
+            sh += zk * (dim * f + s * df)
+            cnt += 1 if s < 1.0 else 0
+        return sf, sh, af, ah, cnt
     for k in range(nloc):
         s = buf[0, k] * hinv
         f, df = shape_clamped(s, kid)
         zk = buf[1, k]
+        ak = buf[6, k]
         sf += zk * f
         sh += zk * (dim * f + s * df)
-        if h_from != H_FROM_VOLUME:
-            ak = buf[6, k]
-            af += ak * f
-            ah += ak * (dim * f + s * df)
+        af += ak * f
+        ah += ak * (dim * f + s * df)
         cnt += 1 if s < 1.0 else 0
     return sf, sh, af, ah, cnt
 
@@ -312,7 +328,7 @@ def _dv_sums(buf, nloc, hinv, kid, dim):
 
 
 @njit(inline="always", cache=True)
-def _volume_one(i, parts, cells, rows, prm, buf, kid, dim, h_from):
+def _volume_one(i, parts, cells, rows, prm, buf, kid, dim):
     """The gather for particle i in 2D/3D; returns 1 if its h hit the cap.
 
     One scan of the neighbour cells fills row i of the pair list and, for the j within the
@@ -323,7 +339,14 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim, h_from):
     cell_of, cell_start, nbr_ptr, nbr_cells = cells.cell_of, cells.cell_start, cells.nbr_ptr, cells.nbr_cells
     length, periodic = cells.length, cells.periodic
     row_start, pair_j, pair_n, pair_w, h_cap = rows.row_start, rows.j, rows.count, rows.w, rows.h_cap
-    eta, adaptive, h_tol, max_iter, store_w = prm.eta, prm.adaptive, prm.h_tol, prm.max_iter, prm.store_w
+    eta, adaptive, h_tol, max_iter, store_w, h_from = (
+        prm.eta,
+        prm.adaptive,
+        prm.h_tol,
+        prm.max_iter,
+        prm.store_w,
+        prm.h_from,
+    )
     sigma = SIGMA[kid, dim - 1]
     hi = h[i]
     cap = h_cap[i]
@@ -409,22 +432,24 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim, h_from):
     return capped
 
 
-def _make_volume_sums(KID, DIM, HFROM):
-    """volume_sums compiled for one kernel, dimension and h condition (constants folded).
+def _make_volume_sums(KID, DIM):
+    """volume_sums compiled for one kernel and dimension (constants folded); the h condition
+    (prm.h_from) is read at run time: a branch that goes the same way for every pair, which
+    halves the variants a suite compiles (each ~9 CPU-s, docs/engine.md).
 
     The per-particle functions are compiled as functions of their own (LLVM inlines them),
     not inlined into the prange body: see engine.jit on writes through NamedTuples."""
 
     @njit(**jit.FAST)
     def listed(i, parts, cells, rows, prm):
-        return _volume_one_list(i, parts, cells, rows, prm, KID, DIM, HFROM)
+        return _volume_one_list(i, parts, cells, rows, prm, KID, DIM)
 
     @njit(**jit.FAST)
     def scratch(i, parts, cells, rows, prm, buf):
-        return _volume_one(i, parts, cells, rows, prm, buf, KID, DIM, HFROM)
+        return _volume_one(i, parts, cells, rows, prm, buf, KID, DIM)
 
     def volume_sums_kd(parts, cells, rows, prm):
-        KID, DIM, HFROM  # noqa: B018  the specialisation, in the cache key (engine.jit.calling)
+        KID, DIM  # noqa: B018  the specialisation, in the cache key (engine.jit.calling)
         n = parts.x.shape[0]
         n_capped = 0
         if DIM == 1:
@@ -437,7 +462,7 @@ def _make_volume_sums(KID, DIM, HFROM):
             max_cand = max(max_cand, row_start[i + 1] - row_start[i])
         n_chunks = (n + VOLUME_CHUNK - 1) // VOLUME_CHUNK
         for ch in prange(n_chunks):
-            buf = np.empty((6 if HFROM == H_FROM_VOLUME else 7, max_cand))
+            buf = np.empty((6 if prm.h_from == H_FROM_VOLUME else 7, max_cand))
             capped = 0
             for i in range(ch * VOLUME_CHUNK, min(n, (ch + 1) * VOLUME_CHUNK)):
                 capped += one_scratch(np.int64(i), parts, cells, rows, prm, buf)  # noqa: F821  jit.calling
@@ -474,7 +499,7 @@ def volume_sums(parts, cells, rows, prm, kid):
     """
     if prm.store_w and prm.adaptive:
         raise ValueError("pair weights are stored only at constant h")
-    fn = jit.specialised(_make_volume_sums, int(kid), parts.x.shape[1], int(prm.h_from))
+    fn = jit.specialised(_make_volume_sums, int(kid), parts.x.shape[1])
     return jit.run_loop(fn, parts.x.shape[0], jit.PARALLEL_MIN_PAIRS, parts, cells, rows, prm)
 
 
