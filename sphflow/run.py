@@ -24,7 +24,7 @@ from tqdm import tqdm
 from . import checks
 from .config import Switch
 from .engine import viscosity
-from .engine.gather import H_FROM
+from .engine.gather_terms import H_FROM
 from .engine.jit import CompileClock
 from .engine.particles import Particles
 from .engine.simulation import Hydro, HydroParams

@@ -6,7 +6,8 @@ pair list (engine.neighbours.PairRows), which the force loop and the kernel matr
 Two variants of the per-particle work, chosen by dimension: in 1D (~5 neighbours) the scan
 sums at the starting h and Newton iterations loop over the row (`_volume_one_list`); in 2D
 and 3D the scan writes r, Z and the v_ij terms into a scratch the compiler vectorises over
-(`_volume_one`).  Measurements: docs/engine.md.
+(`_volume_one`).  The terms both are made of: engine.gather_terms.  Measurements:
+docs/engine.md.
 """
 
 from typing import NamedTuple
@@ -16,13 +17,18 @@ from numba import njit, prange
 
 from . import jit
 from .box import separation_d
-from .kernels import SIGMA, matrix_entry, shape, shape_clamped
-
-# what the h condition sum_j a_j W(r_ij, h_i) h_i^d = a_i eta^d counts (kernel.h_from):
-H_FROM_VOLUME = 0  # a = Z: n = y, h_i = eta V_i^(1/d) with the scheme's own V = Z / y
-H_FROM_NUMBER = 1  # a = 1: the number density (SWIFT; Hopkins 2013)
-H_FROM_MASS = 2  # a = m: the mass density (standard SPH's own, for any scheme)
-H_FROM = {"volume": H_FROM_VOLUME, "number_density": H_FROM_NUMBER, "mass_density": H_FROM_MASS}
+from .gather_terms import (
+    H_FROM_VOLUME,
+    dv_sums,
+    grad_h_terms,
+    h_density,
+    h_step,
+    h_sums,
+    pair_dv,
+    pair_weight,
+    powd,
+)
+from .kernels import SIGMA, shape
 
 
 class GatherParams(NamedTuple):
@@ -36,69 +42,6 @@ class GatherParams(NamedTuple):
     max_iter: int
     store_w: bool
     h_from: int
-
-
-@njit(inline="always", cache=True)
-def _powd(x, dim):
-    """x**dim for a small constant integer dim (folded at compile time)."""
-    if dim == 1:
-        return x
-    if dim == 2:
-        return x * x
-    return x * x * x
-
-
-@njit(inline="always", cache=True)
-def _pair_dv(i, j, v, d0, d1, d2, dim, g):
-    """g v_ij . x_ij and the curl components g (v_ij x x_ij) of one pair."""
-    vx = v[i, 0] - v[j, 0]
-    if dim == 1:
-        return g * vx * d0, 0.0, 0.0, 0.0
-    vy = v[i, 1] - v[j, 1]
-    if dim == 2:
-        return g * (vx * d0 + vy * d1), 0.0, 0.0, g * (vx * d1 - vy * d0)
-    vz = v[i, 2] - v[j, 2]
-    return (
-        g * (vx * d0 + vy * d1 + vz * d2),
-        g * (vy * d2 - vz * d1),
-        g * (vz * d0 - vx * d2),
-        g * (vx * d1 - vy * d0),
-    )
-
-
-@njit(inline="always", cache=True)
-def _h_step(hi, fh, dfh, lo_h, hi_h, have_upper, cap):
-    """One safeguarded Newton step on f(h) = y(h) h^d - Z eta^d inside the bracket (lo_h, hi_h);
-    returns the next h, the bracket, and 1 if f < 0 at the cap (the particle wants more h
-    than the cell list reaches)."""
-    if fh < 0.0:
-        lo_h = hi
-        if hi >= cap:
-            return hi, lo_h, hi_h, have_upper, 1
-    else:
-        hi_h = hi
-        have_upper = True
-    h_new = hi - fh / dfh if dfh > 0.0 else 2.0 * hi
-    if not (h_new > lo_h and (not have_upper or h_new < hi_h)):
-        if have_upper and lo_h > 0.0:
-            h_new = 0.5 * (lo_h + hi_h)
-        elif have_upper:
-            h_new = 0.5 * hi
-        else:
-            h_new = 2.0 * hi
-    # past the cell reach: evaluate at the cap, which flags the particle if f is still < 0
-    return min(h_new, cap), lo_h, hi_h, have_upper, 0
-
-
-@njit(inline="always", cache=True)
-def _pair_weight(r2, i, j, h, norm_i, hinv_i, kid, dim):
-    """The symmetrised kernel-matrix entry of pair (i, j) at constant h (kernels.matrix_entry);
-    j's factors are formed only where h_j != h_i."""
-    r = np.sqrt(r2)
-    if h[j] == h[i]:
-        return matrix_entry(r, hinv_i, norm_i, hinv_i, norm_i, kid, False)
-    hinv_j = 0.5 / h[j]
-    return matrix_entry(r, hinv_i, norm_i, hinv_j, SIGMA[kid, dim - 1] * _powd(hinv_j, dim), kid, True)
 
 
 @njit(inline="always", cache=True)
@@ -123,14 +66,14 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
     sigma = SIGMA[kid, dim - 1]
     hi = h[i]
     cap = h_cap[i]
-    target = (z[i] if h_from == H_FROM_VOLUME else hw[i]) * _powd(eta, dim)
+    target = (z[i] if h_from == H_FROM_VOLUME else hw[i]) * powd(eta, dim)
     lo_h = 0.0
     hi_h = cap
     have_upper = False
     capped = 0
     base = row_start[i]
     hinv_i = 0.5 / cap
-    norm_i = sigma * _powd(hinv_i, dim)
+    norm_i = sigma * powd(hinv_i, dim)
     # pass 1: scan the cells, keep the candidates of the pair list, sum at the starting h
     hinv = 0.5 / hi
     reach2 = 4.0 * hi * hi
@@ -154,7 +97,7 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
                 continue
             pair_j[base + npair] = j
             if store_w:
-                pair_w[base + npair] = _pair_weight(r2, i, j, h_cap, norm_i, hinv_i, kid, dim)
+                pair_w[base + npair] = pair_weight(r2, i, j, h_cap, norm_i, hinv_i, kid, dim)
             npair += 1
             if r2 >= reach2:
                 continue
@@ -169,7 +112,7 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
                 ah += hw[j] * (dim * f + s * df)
             count += 1
             if r > 0.0:
-                e, e0, e1, e2 = _pair_dv(i, j, v, d0, d1, d2, dim, zj * df / r)
+                e, e0, e1, e2 = pair_dv(i, j, v, d0, d1, d2, dim, zj * df / r)
                 dv += e
                 c0 += e0
                 c1 += e1
@@ -178,21 +121,21 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
     fresh = True  # dv, c* belong to the h of the last evaluation
     it = 0
     while True:
-        norm = sigma * _powd(hinv, dim)  # sigma / H^d
+        norm = sigma * powd(hinv, dim)  # sigma / H^d
         yi = norm * sf
         dyi = -2.0 * norm * hinv * sh  # sum_j Z_j dW/dh
-        ni, dni = _h_density(yi, dyi, norm, hinv, af, ah, h_from)
+        ni, dni = h_density(yi, dyi, norm, hinv, af, ah, h_from)
         h_eval = hi
         hinv_eval = hinv
         count_eval = count
         it += 1
         if not adaptive:
             break
-        hd = _powd(hi, dim)
+        hd = powd(hi, dim)
         fh = ni * hd - target
         if abs(fh) <= h_tol * target:
             break
-        hi, lo_h, hi_h, have_upper, capped = _h_step(hi, fh, dni * hd + dim * ni * hd / hi, lo_h, hi_h, have_upper, cap)
+        hi, lo_h, hi_h, have_upper, capped = h_step(hi, fh, dni * hd + dim * ni * hd / hi, lo_h, hi_h, have_upper, cap)
         if capped or it >= max_iter:
             break
         hinv = 0.5 / hi
@@ -230,101 +173,23 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
                 continue
             r = np.sqrt(r2)
             df = shape(r * hinv_eval, kid)[1]
-            e, e0, e1, e2 = _pair_dv(i, j, v, d0, d1, d2, dim, z[j] * df / r)
+            e, e0, e1, e2 = pair_dv(i, j, v, d0, d1, d2, dim, z[j] * df / r)
             dv += e
             c0 += e0
             c1 += e1
             c2 += e2
-    gfac = sigma * _powd(hinv_eval, dim) * hinv_eval / yi  # dW/dr = sigma H^-(d+1) f'
+    gfac = sigma * powd(hinv_eval, dim) * hinv_eval / yi  # dW/dr = sigma H^-(d+1) f'
     parts.y[i] = yi
     parts.div[i] = dv * gfac
     parts.curl[i] = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2) * gfac
     parts.n_ngb[i] = count_eval
-    _grad_h_terms(i, parts, h_eval, yi, dyi, ni, dni, adaptive, dim, h_from)
+    grad_h_terms(i, parts, h_eval, yi, dyi, ni, dni, adaptive, dim, h_from)
     h[i] = hi
     return capped
 
 
-@njit(inline="always", cache=True)
-def _h_density(yi, dyi, norm, hinv, af, ah, h_from):
-    """n_i and dn_i/dh of the h condition: y_i itself with h from the volume, else from the
-    sums sum_j a_j f, sum_j a_j (d f + s f') of its weights."""
-    if h_from == H_FROM_VOLUME:
-        return yi, dyi
-    return norm * af, -2.0 * norm * hinv * ah
-
-
-@njit(inline="always", cache=True)
-def _grad_h_terms(i, parts, hi, yi, dyi, ni, dni, adaptive, dim, h_from):
-    """Particle i's grad-h terms (volume_sums): omega_i with h from the volume; else omega_i = 1
-    and F_i = k dy_i/dh / (1 + k dn_i/dh), k = h_i / (d n_i); n_i into parts.h_dens."""
-    if not adaptive:
-        parts.omega[i] = 1.0
-        parts.gradh[i] = 0.0
-    elif h_from == H_FROM_VOLUME:
-        parts.omega[i] = 1.0 + hi * dyi / (dim * yi)
-        parts.gradh[i] = 0.0
-    else:
-        k = hi / (dim * ni)
-        parts.omega[i] = 1.0
-        parts.gradh[i] = k * dyi / (1.0 + k * dni)
-    parts.h_dens[i] = ni
-
-
 # the 2D/3D gather works on particles in chunks; each chunk owns one scratch buffer
 VOLUME_CHUNK = 64
-
-
-@njit(inline="always", cache=True)
-def _h_sums(buf, nloc, hinv, kid, dim, h_from):
-    """sum_k Z_k f(s_k), sum_k Z_k (d f + s f')(s_k) and the count of s_k < 1, s_k = r_k / H,
-    over the scratch list (rows r, Z), and the same two sums with the h condition's weights a
-    (row 6) unless h_from is the volume's.  One branch-free loop for each case, so that the
-    compiler vectorises either with h_from read at run time."""
-    sf = 0.0
-    sh = 0.0
-    af = 0.0
-    ah = 0.0
-    cnt = 0
-    if h_from == H_FROM_VOLUME:
-        for k in range(nloc):
-            s = buf[0, k] * hinv
-            f, df = shape_clamped(s, kid)
-            zk = buf[1, k]
-            sf += zk * f
-            sh += zk * (dim * f + s * df)
-            cnt += 1 if s < 1.0 else 0
-        return sf, sh, af, ah, cnt
-    for k in range(nloc):
-        s = buf[0, k] * hinv
-        f, df = shape_clamped(s, kid)
-        zk = buf[1, k]
-        ak = buf[6, k]
-        sf += zk * f
-        sh += zk * (dim * f + s * df)
-        af += ak * f
-        ah += ak * (dim * f + s * df)
-        cnt += 1 if s < 1.0 else 0
-    return sf, sh, af, ah, cnt
-
-
-@njit(inline="always", cache=True)
-def _dv_sums(buf, nloc, hinv, kid, dim):
-    """sum_k f'(s_k) times the rows Z v_ij.x_ij / r, Z (v_ij x x_ij) / r of the scratch list
-    (the curl rows that the dimension has: z in 2D, all three in 3D)."""
-    dv = 0.0
-    c0 = 0.0
-    c1 = 0.0
-    c2 = 0.0
-    for k in range(nloc):
-        df = shape_clamped(buf[0, k] * hinv, kid)[1]
-        dv += buf[2, k] * df
-        if dim > 1:
-            c2 += buf[5, k] * df
-        if dim > 2:
-            c0 += buf[3, k] * df
-            c1 += buf[4, k] * df
-    return dv, c0, c1, c2
 
 
 @njit(inline="always", cache=True)
@@ -351,10 +216,10 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim):
     hi = h[i]
     cap = h_cap[i]
     cap2 = 4.0 * cap * cap
-    target = (z[i] if h_from == H_FROM_VOLUME else hw[i]) * _powd(eta, dim)
+    target = (z[i] if h_from == H_FROM_VOLUME else hw[i]) * powd(eta, dim)
     base = row_start[i]
     hinv_i = 0.5 / cap
-    norm_i = sigma * _powd(hinv_i, dim)
+    norm_i = sigma * powd(hinv_i, dim)
     npair = 0
     nloc = 0
     vi0 = v[i, 0]
@@ -370,7 +235,7 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim):
                 continue
             pair_j[base + npair] = j
             if store_w:
-                pair_w[base + npair] = _pair_weight(r2, i, j, h_cap, norm_i, hinv_i, kid, dim)
+                pair_w[base + npair] = pair_weight(r2, i, j, h_cap, norm_i, hinv_i, kid, dim)
             npair += 1
             if r2 >= cap2:
                 continue
@@ -404,30 +269,30 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim):
     it = 0
     while True:
         hinv = 0.5 / hi
-        sf, sh, af, ah, count = _h_sums(buf, nloc, hinv, kid, dim, h_from)
-        norm = sigma * _powd(hinv, dim)  # sigma / H^d
+        sf, sh, af, ah, count = h_sums(buf, nloc, hinv, kid, dim, h_from)
+        norm = sigma * powd(hinv, dim)  # sigma / H^d
         yi = norm * sf
         dyi = -2.0 * norm * hinv * sh  # sum_j Z_j dW/dh
-        ni, dni = _h_density(yi, dyi, norm, hinv, af, ah, h_from)
+        ni, dni = h_density(yi, dyi, norm, hinv, af, ah, h_from)
         h_eval = hi
         it += 1
         if not adaptive:
             break
-        hd = _powd(hi, dim)
+        hd = powd(hi, dim)
         fh = ni * hd - target
         if abs(fh) <= h_tol * target:
             break
-        hi, lo_h, hi_h, have_upper, capped = _h_step(hi, fh, dni * hd + dim * ni * hd / hi, lo_h, hi_h, have_upper, cap)
+        hi, lo_h, hi_h, have_upper, capped = h_step(hi, fh, dni * hd + dim * ni * hd / hi, lo_h, hi_h, have_upper, cap)
         if capped or it >= max_iter:
             break
     hinv = 0.5 / h_eval
-    dv, c0, c1, c2 = _dv_sums(buf, nloc, hinv, kid, dim)
-    gfac = sigma * _powd(hinv, dim) * hinv / yi  # dW/dr = sigma H^-(d+1) f'
+    dv, c0, c1, c2 = dv_sums(buf, nloc, hinv, kid, dim)
+    gfac = sigma * powd(hinv, dim) * hinv / yi  # dW/dr = sigma H^-(d+1) f'
     parts.y[i] = yi
     parts.div[i] = dv * gfac
     parts.curl[i] = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2) * gfac
     parts.n_ngb[i] = count
-    _grad_h_terms(i, parts, h_eval, yi, dyi, ni, dni, adaptive, dim, h_from)
+    grad_h_terms(i, parts, h_eval, yi, dyi, ni, dni, adaptive, dim, h_from)
     h[i] = hi
     return capped
 

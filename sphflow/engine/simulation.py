@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import force, gather, integrate, jit, viscosity
+from . import force, gather, gather_terms, integrate, jit, viscosity
 from .box import wrap_periodic
 from .neighbours import NO_WEIGHTS, PairList, PairRows, build_grid
 
@@ -23,7 +23,7 @@ class HydroParams:
     kernel_id: int
     eta: float  # h = eta V^(1/d), V the volume of the h condition
     adaptive_h: bool  # solve for h each step (else h stays as given)
-    h_from: int  # the h condition's weights (gather.H_FROM; kernel.h_from)
+    h_from: int  # the h condition's weights (gather_terms.H_FROM; kernel.h_from)
     h_tol: float  # relative tolerance of the h solve
     h_max_iter: int  # Newton iterations of the h solve
     av_alpha: float  # artificial viscosity (engine.force); alpha_max if it evolves
@@ -82,16 +82,16 @@ class Hydro:
 
     # -- forces --------------------------------------------------------------------------
     def h_condition(self):
-        """The h condition in effect (gather.H_FROM_*): h_from with adaptive h; at constant h
+        """The h condition in effect (gather_terms.H_FROM_*): h_from with adaptive h; at constant h
         there is none, and the gather takes the volume's path."""
-        return self.params.h_from if self.params.adaptive_h else gather.H_FROM_VOLUME
+        return self.params.h_from if self.params.adaptive_h else gather_terms.H_FROM_VOLUME
 
     def _h_weights(self, z):
         """The weights a of the h condition (gather.volume_sums): 1, m, or Z itself."""
         mode = self.h_condition()
-        if mode == gather.H_FROM_NUMBER:
+        if mode == gather_terms.H_FROM_NUMBER:
             return self._ones
-        if mode == gather.H_FROM_MASS:
+        if mode == gather_terms.H_FROM_MASS:
             return self.p.m
         return z
 
@@ -100,10 +100,10 @@ class Hydro:
         (standard form, h not from the volume) and the viscosity density of the h condition,
         m_i n_i / a_i (into p.rho_visc)."""
         mode = self.h_condition()
-        if mode == gather.H_FROM_VOLUME:
+        if mode == gather_terms.H_FROM_VOLUME:
             return self._force_params
         ps = self.p
-        if mode == gather.H_FROM_NUMBER:
+        if mode == gather_terms.H_FROM_NUMBER:
             np.multiply(ps.m, ps.h_dens, out=ps.rho_visc)
         else:
             np.copyto(ps.rho_visc, ps.h_dens)

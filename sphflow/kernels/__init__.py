@@ -5,7 +5,7 @@ from typing import Optional
 
 from ..options import at_least, choices, number, positive
 
-HFrom = choices("HFrom", "volume number_density mass_density")  # engine.gather.H_FROM
+HFrom = choices("HFrom", "volume number_density mass_density")  # engine.gather_terms.H_FROM
 
 
 @dataclass
@@ -16,7 +16,7 @@ class KernelConfig:
     name: str = ""
     eta: float = positive(1.2)
     adaptive_h: bool = True  # h_i from the h condition of h_from; false keeps every h at its initial value
-    # what h follows (engine.gather.H_FROM): volume h = eta V^(1/d) | number_density h = eta n^(-1/d),
+    # what h follows (engine.gather_terms.H_FROM): volume h = eta V^(1/d) | number_density h = eta n^(-1/d),
     # n = sum_j W_ij | mass_density h = eta (m / rho)^(1/d); None: the scheme's (Scheme.h_from)
     h_from: Optional[HFrom] = None
     h_tol: float = number(1e-6, 0.0, 1.0, lo_open=True, hi_open=True)  # relative tolerance of the h iteration

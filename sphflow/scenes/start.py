@@ -30,7 +30,7 @@ indefinite kernel matrix allows (M4 in 2D; FORMULATION.md), is refused as a Conf
 
 import numpy as np
 
-from ..engine.gather import H_FROM_VOLUME
+from ..engine.gather_terms import H_FROM_VOLUME
 from ..engine.matrix import kernel_matrix
 from ..errors import ConfigError
 
