@@ -26,14 +26,19 @@ install: $(STAMP)  ## create .venv and install sphflow with its test tools
 run: $(STAMP)  ## run the Sod experiment; prints where run.nc and the picture went
 	$(BIN)/python -m sphflow +experiment=sod
 
+# three workers on two cores: a worker waits while another process compiles a kernel it needs
+# (engine.jit.CacheLock) or while its subprocesses and dask workers start; the third keeps
+# both cores busy (cold cache 2026-12-18: 9:10 with -n 2, 7:59 with -n 3 --dist worksteal)
+XDIST  := -n 3 --dist worksteal
+
 test: $(STAMP)  ## the test suite on both cores (slow checks excluded)
-	$(BIN)/python -m pytest -n 2 --durations=25
+	$(BIN)/python -m pytest $(XDIST) --durations=25
 
 test-fast: $(STAMP)  ## unit tests only (under a minute with a warm numba cache)
 	$(BIN)/python -m pytest $(FAST)
 
 test-full: $(STAMP)  ## the suite with the slow checks
-	$(BIN)/python -m pytest -n 2 -m "slow or not slow"
+	$(BIN)/python -m pytest $(XDIST) -m "slow or not slow"
 
 lint: $(STAMP)  ## ruff check and ruff format --check
 	$(BIN)/ruff check .

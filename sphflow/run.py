@@ -30,7 +30,7 @@ from .engine.particles import Particles
 from .engine.simulation import Hydro, HydroParams
 from .errors import ConfigError, ConfigWarning, GridTooSmall, Interrupted, RunFailure
 from .io import snapshots
-from .io.dataset import PARTICLE_VARIABLES, SnapshotBuffer, write_dataset
+from .io.dataset import PARTICLE_VARIABLES, DatasetParts, SnapshotBuffer, write_dataset
 from .io.folder import folder_lock, prepare_folder, writing
 from .materials import Materials
 from .options import check_values
@@ -547,17 +547,17 @@ def _write_run(cfg, setup, result, out_dir):
     attrs["particle_steps_per_cpu_s"] = setup.hydro.p.n * steps / max(cpu, 1e-9)
     attrs["particle_steps_per_wall_s"] = setup.hydro.p.n * steps / max(wall, 1e-9)
     ps = setup.hydro.p
-    ds = buffer.to_dataset(ps.in_label_order("m"), attrs, ps.in_label_order("material"), setup.eos.names)
+    parts = buffer.to_dataset(ps.in_label_order("m"), attrs, ps.in_label_order("material"), setup.eos.names)
     path = dataset_path(cfg, out_dir)
     with writing(path, out_dir):
-        write_dataset(ds, path, cfg.output.format)
+        write_dataset(parts, path, cfg.output.format)
     if not cfg.output.keep_snapshots and not result.resumable:
         shutil.rmtree(snapshots.snapshot_dir(out_dir), ignore_errors=True)  # run.nc holds them all
     picture = None
     if cfg.output.plot and last >= 0:
         picture = os.path.join(out_dir, setup.scene.picture)
         with writing(picture, None):
-            setup.scene.plot(ds, picture)
+            setup.scene.plot(parts.to_xarray(), picture)
     return {
         "dataset": path,
         "picture": picture,
@@ -570,19 +570,16 @@ def _write_run(cfg, setup, result, out_dir):
 def write_refusal(cfg, out_dir, reason):
     """A run.nc without particle data whose status says why the config was refused (sweeps);
     a dataset already there (a restart refused in the folder of a run) is left as it is."""
-    import xarray as xr
-
     os.makedirs(out_dir, exist_ok=True)
     names = {g: (cfg[g].name if cfg.get(g) is not None else "none") for g in ("scheme", "kernel", "eos", "scene")}
-    ds = xr.Dataset(
-        attrs={
-            "status": f"refused: {reason}",
-            "sphflow_version": __version__,
-            **names,
-            "n_steps": 0,
-            "config_json": resolved_json(cfg),
-        }
-    )
+    attrs = {
+        "status": f"refused: {reason}",
+        "sphflow_version": __version__,
+        **names,
+        "n_steps": 0,
+        "config_json": resolved_json(cfg),
+    }
+    parts = DatasetParts({}, (), attrs)
     try:
         checks.check_output(cfg)
         path = dataset_path(cfg, out_dir)
@@ -591,5 +588,5 @@ def write_refusal(cfg, out_dir, reason):
     if os.path.exists(path):
         return path
     with writing(path, None):
-        write_dataset(ds, path, cfg.output.format)
+        write_dataset(parts, path, cfg.output.format)
     return path

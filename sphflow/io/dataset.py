@@ -2,14 +2,16 @@
 
 Units are the scene's code units, written as dimension symbols (L length, M mass, T time)
 in each variable's `units`; the `unit_system` attribute says what they are for the scene.
+A run builds its dataset as plain parts (`DatasetParts`) and writes run.nc from them with
+netCDF4; xarray is imported only where a Dataset is wanted (a picture, a Zarr store).
 """
 
 import json
 import os
 import secrets
+from typing import NamedTuple
 
 import numpy as np
-import xarray as xr
 
 AXES = ("x", "y", "z")
 
@@ -25,6 +27,38 @@ PARTICLE_VARIABLES = {
     "smoothing_length": ("scalar", "smoothing length h (kernel support 2h)", "L"),
     "sound_speed": ("scalar", "sound speed", "L T-1"),
 }
+
+
+def _dim_tuple(dims):
+    """A variable's dimensions as a tuple (xarray's shorthand: one name as a string)."""
+    return (dims,) if isinstance(dims, str) else tuple(dims)
+
+
+class DatasetParts(NamedTuple):
+    """A dataset as plain parts: `variables` name -> (dims, values, attrs), the dimension
+    coordinates first; `coords` their names; `attrs` the global attributes.  run.nc is written
+    from these without importing xarray, which costs a small run 0.7 CPU-s (xarray, pandas, and
+    dask, which xarray imports to probe array types: issue 18)."""
+
+    variables: dict
+    coords: tuple
+    attrs: dict
+
+    def sizes(self):
+        """{dimension: length}, in the order the variables first use them."""
+        out = {}
+        for dims, values, _ in self.variables.values():
+            for dim, size in zip(_dim_tuple(dims), np.shape(values)):
+                out.setdefault(dim, size)
+        return out
+
+    def to_xarray(self):
+        """The same dataset as an xarray Dataset."""
+        import xarray as xr
+
+        coords = {name: self.variables[name] for name in self.coords}
+        data = {name: v for name, v in self.variables.items() if name not in self.coords}
+        return xr.Dataset(data, coords=coords, attrs=dict(self.attrs))
 
 
 class SnapshotBuffer:
@@ -54,7 +88,8 @@ class SnapshotBuffer:
             self.steps.setdefault(key, []).append(value)
 
     def to_dataset(self, mass, attrs, material=None, material_names=None):
-        """The run's Dataset; `material` (index per particle) with `material_names` its meanings."""
+        """The run's dataset (DatasetParts); `material` (index per particle) with
+        `material_names` its meanings."""
         n = mass.size
         coords = {
             "time": ("time", np.array(self.times), {"long_name": "simulation time", "units": "T"}),
@@ -103,9 +138,9 @@ class SnapshotBuffer:
         for key, values in self.steps.items():
             long_name, units = step_meta.get(key, (key.replace("_", " "), "1"))
             data[key] = ("step", np.asarray(values), {"long_name": long_name, "units": units})
-        ds = xr.Dataset(data, coords=coords)
-        ds.attrs.update(_netcdf_attrs(attrs))
-        return ds
+        axes = coords["axis"]
+        coords["axis"] = (axes[0], np.array(axes[1]), axes[2])
+        return DatasetParts({**coords, **data}, tuple(coords), _netcdf_attrs(attrs))
 
 
 def _netcdf_attrs(attrs):
@@ -130,6 +165,8 @@ def read_attrs(path):
         return None
     try:
         if os.path.isdir(path):
+            import xarray as xr
+
             with xr.open_zarr(path) as ds:
                 return dict(ds.attrs)
         import netCDF4
@@ -146,18 +183,19 @@ def temporary_path(path):
     return f"{path}.{os.getpid()}-{secrets.token_hex(4)}.tmp"
 
 
-def _to_netcdf4(ds, path):
-    """ds as a netCDF-4 file written with netCDF4 directly, as xarray would write it for these
-    variables (numbers, strings, booleans as int8 with dtype "bool"; no _FillValue): xarray's own
-    writer imports dask and distributed for its write lock when they are installed, 0.5 of the
-    ~1.5 CPU-s a small run may spend outside its loop (issue 18)."""
+def _to_netcdf4(parts, path):
+    """`parts` (DatasetParts) as a netCDF-4 file written with netCDF4 directly, as xarray would
+    write it for these variables (numbers, strings, booleans as int8 with dtype "bool"; no
+    _FillValue; a dimension of length 0 unlimited): xarray's own writer imports dask and
+    distributed for its write lock when they are installed (issue 18)."""
     import netCDF4
 
     with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
-        for dim, size in ds.sizes.items():
+        for dim, size in parts.sizes().items():
             nc.createDimension(dim, size if size > 0 else None)
-        for name, variable in ds.variables.items():
-            values, attrs = np.asarray(variable.values), dict(variable.attrs)
+        for name, (dims, values, attrs) in parts.variables.items():
+            values, attrs = np.asarray(values), dict(attrs)
+            dims = _dim_tuple(dims)
             if values.dtype.kind in "UO":
                 values, dtype = values.astype(object), str
             elif values.dtype.kind == "b":
@@ -165,27 +203,28 @@ def _to_netcdf4(ds, path):
                 attrs["dtype"] = "bool"
             else:
                 dtype = values.dtype
-            out = nc.createVariable(name, dtype, variable.dims, fill_value=False)
+            out = nc.createVariable(name, dtype, dims, fill_value=False)
             if values.size:
                 out[...] = values
             out.setncatts(attrs)
-        nc.setncatts(dict(ds.attrs))
+        nc.setncatts(dict(parts.attrs))
 
 
-def write_netcdf(ds, path):
-    """Write atomically: a crash mid-write never leaves a corrupt run.nc behind."""
+def write_netcdf(parts, path):
+    """Write `parts` (DatasetParts) atomically: a crash mid-write never leaves a corrupt run.nc behind."""
     tmp = temporary_path(path)
     try:
-        _to_netcdf4(ds, tmp)
+        _to_netcdf4(parts, tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
 
 
-def write_zarr(ds, path):
-    """Write a Zarr store atomically: into a temporary directory, then renamed into place (an
-    older store is first renamed aside, so that `path` never holds half of one)."""
+def write_zarr(parts, path):
+    """Write `parts` (DatasetParts) as a Zarr store atomically: into a temporary directory, then
+    renamed into place (an older store is first renamed aside, so that `path` never holds half
+    of one)."""
     import shutil
     import warnings
 
@@ -193,7 +232,7 @@ def write_zarr(ds, path):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # zarr v3: consolidated-metadata notice
-            ds.to_zarr(tmp, mode="w", consolidated=True)
+            parts.to_xarray().to_zarr(tmp, mode="w", consolidated=True)
         if os.path.exists(path):
             os.replace(path, old)
         os.replace(tmp, path)
@@ -202,9 +241,10 @@ def write_zarr(ds, path):
         shutil.rmtree(old, ignore_errors=True)
 
 
-def write_dataset(ds, path, fmt):
-    """`output.format`: netcdf (run.nc) or zarr (run.zarr, for long or large runs, read lazily)."""
+def write_dataset(parts, path, fmt):
+    """`parts` (DatasetParts) in `output.format`: netcdf (run.nc) or zarr (run.zarr, for long or
+    large runs, read lazily)."""
     if fmt == "zarr":
-        write_zarr(ds, path)
+        write_zarr(parts, path)
     else:
-        write_netcdf(ds, path)
+        write_netcdf(parts, path)
