@@ -249,13 +249,15 @@ def sweep_with_a_killed_worker(tmp_path, allowed_failures):
                 *TINY,
                 "run.t_end=0.05",
                 "scheme=ssph,disph",
-                "scene.n_left=200,300",
+                "scene.n_left=1000,1500",  # loops of ~1 s: the kill lands inside one
                 f"hydra.sweep.dir={sweep_dir}",
             ],
             tmp_path / "sweep.log",
         )
         deadline = time.monotonic() + 180
-        while len(running_jobs(sweep_dir)) < 2:  # both workers inside a job
+        # both workers inside a job that has not written its run.nc: with n_left 200-300 a job in
+        # a warm worker took ~0.4 s and the kill landed after its run.nc in 2 of 4 runs
+        while len([d for d in running_jobs(sweep_dir) if not (d / "run.nc").exists()]) < 2:
             assert time.monotonic() < deadline and sweep.poll() is None, (tmp_path / "sweep.log").read_text()
             time.sleep(0.05)
         os.kill(pids[0], signal.SIGKILL)
