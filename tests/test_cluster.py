@@ -290,7 +290,9 @@ def test_a_worker_killed_mid_sweep_leaves_its_job_failed_and_the_sweep_finishes(
 
 @pytest.mark.slow
 def test_a_worker_killed_mid_sweep_has_its_job_rerun_by_dask(tmp_path):
-    """dask's default allowed-failures: the lost job runs again on the other worker."""
+    """dask's default allowed-failures: the lost job runs again on the other worker, continuing
+    from the snapshots the dead attempt left (run.restart=true among its overrides) or, killed
+    before its first snapshot, from the start."""
     sweep_dir, log, statuses = sweep_with_a_killed_worker(tmp_path, allowed_failures=3)
     assert statuses == {job: "completed" for job in ("0", "1", "2", "3")}
     assert len(runs_in(sweep_dir)) == 4

@@ -22,7 +22,7 @@ NUMBA_CACHE_DIR): the first process compiles, the others wait and then load.
 Failures.  A job that raised comes back FAILED (Hydra's sweeper reports it when the batch
 ends, as with every launcher).  A job whose worker died (killed, out of memory) is re-run by
 dask on another worker while the scheduler's `distributed.scheduler.allowed-failures` (3 by
-default) allows; past that, or when no worker is left for `worker_wait_s`, the launcher writes
+default) allows (continuing from the snapshots the dead attempt left: `execute_job`); past that, or when no worker is left for `worker_wait_s`, the launcher writes
 "failed: dask worker died ..." (or "failed: no dask worker ...") to the job's `.sphflow_status`
 and returns the job as done with that status, so the sweep finishes and collect records it.
 """
@@ -55,16 +55,49 @@ LOCK_NAME = ".sphflow-numba-compile.lock"
 # -- on the workers ------------------------------------------------------------------------------
 
 
-def execute_job(idx, overrides, hydra_context, config, task_ref, singleton_state, warm_up):
-    """One job of the sweep in this worker process (what joblib's launcher does in a loky worker)."""
+ATTEMPT_NAME = ".sphflow_attempt"
+
+
+def _retried(job_dir, launch_token):
+    """True when an earlier attempt of this job in this launch (dask re-runs a job whose worker
+    died) left snapshots in `job_dir`; marks the folder as this launch's either way."""
+    from sphflow.io.snapshots import snapshot_dir, snapshot_files
+
+    marker = os.path.join(job_dir, ATTEMPT_NAME)
+    try:
+        with open(marker) as f:
+            earlier = f.read() == launch_token
+    except OSError:
+        earlier = False
+    os.makedirs(job_dir, exist_ok=True)
+    with open(marker, "w") as f:
+        f.write(launch_token)
+    return earlier and bool(snapshot_files(snapshot_dir(job_dir)))
+
+
+def _job_config(hydra_context, config, overrides, idx):
+    """Job idx's config, set as Hydra's current one (its folder's interpolations need that)."""
+    sweep_config = hydra_context.config_loader.load_sweep_config(config, overrides)
+    with open_dict(sweep_config):
+        sweep_config.hydra.job.id = f"{sweep_config.hydra.job.name}_{idx}"
+        sweep_config.hydra.job.num = idx
+    HydraConfig.instance().set_config(sweep_config)
+    return sweep_config
+
+
+def execute_job(idx, overrides, hydra_context, config, task_ref, singleton_state, warm_up, launch_token=""):
+    """One job of the sweep in this worker process (what joblib's launcher does in a loky worker).
+
+    A re-run of a job whose worker died continues it from the snapshots that attempt left
+    (`run.restart=true`, which checks they are this job's): without it the folder's unfinished
+    run would refuse the new attempt, and the job would end refused although dask re-ran it."""
     with _JOB_LOCK:
         setup_globals()
         Singleton.set_state(singleton_state)
-        sweep_config = hydra_context.config_loader.load_sweep_config(config, list(overrides))
-        with open_dict(sweep_config):
-            sweep_config.hydra.job.id = f"{sweep_config.hydra.job.name}_{idx}"
-            sweep_config.hydra.job.num = idx
-        HydraConfig.instance().set_config(sweep_config)
+        sweep_config = _job_config(hydra_context, config, list(overrides), idx)
+        job_dir = os.path.join(str(sweep_config.hydra.sweep.dir), str(sweep_config.hydra.sweep.subdir))
+        if launch_token and _retried(job_dir, launch_token):
+            sweep_config = _job_config(hydra_context, config, [*overrides, "run.restart=true"], idx)
         if warm_up:
             warm_numba_cache(sweep_config)
         return run_job(
@@ -267,6 +300,7 @@ def launch(launcher, job_overrides, initial_job_idx):
                     task,
                     state,
                     launcher.warm_up,
+                    token,
                     key=f"sphflow-job-{idx}-{token}",
                     pure=False,
                 )
