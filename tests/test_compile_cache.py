@@ -186,7 +186,10 @@ def test_each_per_particle_function_is_compiled_once_per_variant(monkeypatch):
 
     def uncached(maker, *key):
         fn = specialised(maker, *key)
-        if maker in (force._make_force_sums, gather._make_volume_sums):
+        # the gathers of both variants (1D listed, 2D scratch) and the 1D force loop: the 2D
+        # force loop calls its per-particle function the same way (3 CPU-s more to compile)
+        wanted = maker is gather._make_volume_sums or (maker is force._make_force_sums and key[1] == 1)
+        if wanted:
             if (maker, key) not in fresh:  # the engine's options, without its disk cache
                 fresh[maker, key] = numba.njit(parallel=True, **{**jit.FAST, "cache": False})(fn.py_func)
             fn = fresh[maker, key]
