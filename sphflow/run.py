@@ -547,7 +547,7 @@ def _write_run(cfg, setup, result, out_dir):
     attrs["particle_steps_per_cpu_s"] = setup.hydro.p.n * steps / max(cpu, 1e-9)
     attrs["particle_steps_per_wall_s"] = setup.hydro.p.n * steps / max(wall, 1e-9)
     ps = setup.hydro.p
-    parts = buffer.to_dataset(ps.in_label_order("m"), attrs, ps.in_label_order("material"), setup.eos.names)
+    parts = buffer.to_parts(ps.in_label_order("m"), attrs, ps.in_label_order("material"), setup.eos.names)
     path = dataset_path(cfg, out_dir)
     with writing(path, out_dir):
         write_dataset(parts, path, cfg.output.format)

@@ -22,9 +22,10 @@ NUMBA_CACHE_DIR): the first process compiles, the others wait and then load.
 Failures.  A job that raised comes back FAILED (Hydra's sweeper reports it when the batch
 ends, as with every launcher).  A job whose worker died (killed, out of memory) is re-run by
 dask on another worker while the scheduler's `distributed.scheduler.allowed-failures` (3 by
-default) allows (continuing from the snapshots the dead attempt left: `execute_job`); past that, or when no worker is left for `worker_wait_s`, the launcher writes
-"failed: dask worker died ..." (or "failed: no dask worker ...") to the job's `.sphflow_status`
-and returns the job as done with that status, so the sweep finishes and collect records it.
+default) allows, continuing from the snapshots the dead attempt left (`execute_job`); past
+that, or when no worker is left for `worker_wait_s`, the launcher writes "failed: dask worker
+died ..." (or "failed: no dask worker ...") to the job's `.sphflow_status` and returns the job
+as done with that status, so the sweep finishes and collect records it.
 """
 
 import copy
@@ -85,7 +86,7 @@ def _job_config(hydra_context, config, overrides, idx):
     return sweep_config
 
 
-def execute_job(idx, overrides, hydra_context, config, task_ref, singleton_state, warm_up, launch_token=""):
+def execute_job(idx, overrides, hydra_context, config, task_ref, singleton_state, warm_up, launch_token):
     """One job of the sweep in this worker process (what joblib's launcher does in a loky worker).
 
     A re-run of a job whose worker died continues it from the snapshots that attempt left
@@ -96,7 +97,7 @@ def execute_job(idx, overrides, hydra_context, config, task_ref, singleton_state
         Singleton.set_state(singleton_state)
         sweep_config = _job_config(hydra_context, config, list(overrides), idx)
         job_dir = os.path.join(str(sweep_config.hydra.sweep.dir), str(sweep_config.hydra.sweep.subdir))
-        if launch_token and _retried(job_dir, launch_token):
+        if _retried(job_dir, launch_token):
             sweep_config = _job_config(hydra_context, config, [*overrides, "run.restart=true"], idx)
         if warm_up:
             warm_numba_cache(sweep_config)

@@ -55,14 +55,8 @@ def _volume_one_list(i, parts, cells, rows, prm, kid, dim):
     cell_of, cell_start, nbr_ptr, nbr_cells = cells.cell_of, cells.cell_start, cells.nbr_ptr, cells.nbr_cells
     length, periodic = cells.length, cells.periodic
     row_start, pair_j, pair_n, pair_w, h_cap = rows.row_start, rows.j, rows.count, rows.w, rows.h_cap
-    eta, adaptive, h_tol, max_iter, store_w, h_from = (
-        prm.eta,
-        prm.adaptive,
-        prm.h_tol,
-        prm.max_iter,
-        prm.store_w,
-        prm.h_from,
-    )
+    eta, adaptive, h_tol, max_iter, store_w = prm.eta, prm.adaptive, prm.h_tol, prm.max_iter, prm.store_w
+    h_from = prm.h_from
     sigma = SIGMA[kid, dim - 1]
     hi = h[i]
     cap = h_cap[i]
@@ -204,14 +198,8 @@ def _volume_one(i, parts, cells, rows, prm, buf, kid, dim):
     cell_of, cell_start, nbr_ptr, nbr_cells = cells.cell_of, cells.cell_start, cells.nbr_ptr, cells.nbr_cells
     length, periodic = cells.length, cells.periodic
     row_start, pair_j, pair_n, pair_w, h_cap = rows.row_start, rows.j, rows.count, rows.w, rows.h_cap
-    eta, adaptive, h_tol, max_iter, store_w, h_from = (
-        prm.eta,
-        prm.adaptive,
-        prm.h_tol,
-        prm.max_iter,
-        prm.store_w,
-        prm.h_from,
-    )
+    eta, adaptive, h_tol, max_iter, store_w = prm.eta, prm.adaptive, prm.h_tol, prm.max_iter, prm.store_w
+    h_from = prm.h_from
     sigma = SIGMA[kid, dim - 1]
     hi = h[i]
     cap = h_cap[i]

@@ -87,14 +87,14 @@ class SnapshotBuffer:
         for key, value in values.items():
             self.steps.setdefault(key, []).append(value)
 
-    def to_dataset(self, mass, attrs, material=None, material_names=None):
-        """The run's dataset (DatasetParts); `material` (index per particle) with
+    def to_parts(self, mass, attrs, material=None, material_names=None):
+        """The run's dataset as DatasetParts; `material` (index per particle) with
         `material_names` its meanings."""
         n = mass.size
         coords = {
             "time": ("time", np.array(self.times), {"long_name": "simulation time", "units": "T"}),
             "particle": ("particle", np.arange(n), {"long_name": "particle label"}),
-            "axis": ("axis", list(AXES[: self.dim]), {"long_name": "coordinate axis"}),
+            "axis": ("axis", np.array(AXES[: self.dim]), {"long_name": "coordinate axis"}),
         }
         data = {}
         for name, (kind, long_name, units) in PARTICLE_VARIABLES.items():
@@ -138,8 +138,6 @@ class SnapshotBuffer:
         for key, values in self.steps.items():
             long_name, units = step_meta.get(key, (key.replace("_", " "), "1"))
             data[key] = ("step", np.asarray(values), {"long_name": long_name, "units": units})
-        axes = coords["axis"]
-        coords["axis"] = (axes[0], np.array(axes[1]), axes[2])
         return DatasetParts({**coords, **data}, tuple(coords), _netcdf_attrs(attrs))
 
 

@@ -112,13 +112,12 @@ def sampled_blast(solution, n, dim, t, energy, rho0, kernel_id, eta):
     R / 2 < r < 3 R / 2: the similarity solution as the scene's estimator sees it
     (numpy and scipy: run once per run, at the end)."""
     # scipy imported here: every plug-in module is imported at start-up
+    from scipy.integrate import cumulative_trapezoid
     from scipy.spatial import cKDTree
 
     R = float(solution.radius(t, energy, rho0))
     x0 = cubic_lattice(n, dim)
     r0 = np.sqrt((x0 * x0).sum(axis=1))
-    from scipy.integrate import cumulative_trapezoid
-
     radii = np.linspace(0.0, R, 100_001)[:-1]  # up to R, not at it (the profile is ambient there)
     with np.errstate(divide="ignore"):  # u = p / rho at the centre, rho = 0: not used
         rho = solution.profile(radii, t, energy, rho0)["density"]
